@@ -25,6 +25,12 @@ The segment holds an integer number of wavelengths (:attr:`Bed.n_waves`): if ``(
 / s`` is not an integer (to a relative 1e-9), ``end`` is shortened to the last full wavelength,
 so the bed leaves the segment at crest level and joins the downstream bed without a step.
 
+``profile``
+    An arbitrary bed or structure profile (an end sill, baffle blocks, a drop), a polyline read
+    from a file by :mod:`reference.geometry_import` or given as points: :class:`ProfileBed`.
+    Its elevations are relative to the upstream bed like the others, but may lie above it
+    (structures) as well as below; outside the profile the bed is flat at ``z = 0``.
+
 Bad input raises :class:`reference.errors.HydraulicInputError` with a message that names the
 ``[bed]`` key, e.g. ``[bed] amplitude = -1 must be > 0 (m)``.
 """
@@ -33,6 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -40,11 +47,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from reference.errors import HydraulicInputError
 
-__all__ = ["ANGLED_SHAPES", "SHAPES", "SMOOTH", "Bed", "validated_real"]
+__all__ = ["ANGLED_SHAPES", "PROFILE", "SHAPES", "SMOOTH", "Bed", "ProfileBed", "checked_profile",
+           "validated_real"]
 
 SHAPES: tuple[str, ...] = ("smooth", "triangular", "trapezoidal", "sinusoidal")
 ANGLED_SHAPES: tuple[str, ...] = ("triangular", "trapezoidal")  # shapes that use side_angle_deg
 DEFAULT_SIDE_ANGLE_DEG = 45.0
+PROFILE = "profile"  # the shape of a ProfileBed (not a Bed shape: it has no wavelength)
 
 # (end - start) / s within this relative distance of an integer counts as that integer, so a
 # segment typed as 0.57 m for three 0.19 m waves is not shortened by a round-off.
@@ -446,3 +455,375 @@ def _drop_collinear(pts: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 SMOOTH: Bed = Bed.smooth()
+
+
+# --------------------------------------------------------------------------------------------
+# an arbitrary profile (end sill, baffle blocks, drop) given as a polyline
+# --------------------------------------------------------------------------------------------
+
+# Profile vertices closer than this fraction of the profile's size (its larger x or z extent)
+# are one vertex, and x values that close are one x (a vertical face): far below any drawn
+# feature, far above the round-off of CAD coordinates (~1e-16 relative).
+_PROFILE_TOL = 1e-9
+# The largest |end - (start + length)| accepted when a profile bed is moved [fraction of size]:
+# start and end are shifted by the same x0, which costs a few ulp of the absolute positions.
+_SHIFT_TOL = 1e-9
+
+
+def checked_profile(points: ArrayLike, curved: ArrayLike | None = None,
+                    where: str = "[bed] points") -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Validate and normalise a bed profile polyline.
+
+    A profile is a polyline ``(x, z)`` along the bed surface, x downstream, z up [m]. It must be
+    a function of x except at vertical faces: x never decreases along it (a decrease is an
+    overhang) and a vertical face runs one way (up or down; up and back down at one x is a wall
+    of zero thickness).
+
+    Normalisation: a polyline that runs from downstream to upstream (last x < first x) is
+    reversed; z within ``1e-9`` of the profile's size of 0 is set to 0 (the upstream bed
+    level); x values that close to the previous one are set equal to it (an exactly vertical
+    face); repeated vertices are dropped; an interior vertex between
+    two straight (not ``curved``) collinear segments is dropped, so a flat reach is one segment.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        Vertices ``(x, z)`` [m], in order along the surface, n >= 2, finite.
+    curved : array_like of bool, shape (n - 1,), optional
+        True for a segment that is a chord of a curved edge (resampled by
+        :meth:`ProfileBed.profile`); default all False (straight segments, kept exact).
+    where : str
+        Prefix of the error messages (the key or file the points come from).
+
+    Returns
+    -------
+    points : ndarray, shape (m, 2)
+        The normalised vertices, x non-decreasing, no two consecutive vertices equal.
+    curved : ndarray of bool, shape (m - 1,)
+        The flag of each remaining segment.
+
+    Raises
+    ------
+    HydraulicInputError
+        For a wrong shape, fewer than 2 vertices, NaN/inf, an overhang, a zero-thickness wall,
+        or a profile with no extent along x.
+    """
+    try:
+        pts = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise HydraulicInputError(f"{where}: must be a list of (x, z) pairs in m") from exc
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise HydraulicInputError(
+            f"{where}: must be a list of (x, z) pairs in m, got an array of shape {pts.shape}")
+    if pts.shape[0] < 2:
+        raise HydraulicInputError(f"{where}: needs at least 2 points (x, z), got {pts.shape[0]}")
+    if not np.all(np.isfinite(pts)):
+        raise HydraulicInputError(f"{where}: contains NaN or inf")
+    nseg = pts.shape[0] - 1
+    if curved is None:
+        flags = np.zeros(nseg, dtype=bool)
+    else:
+        raw = np.asarray(curved)
+        if raw.shape != (nseg,) or (raw.size and raw.dtype != np.bool_):
+            raise HydraulicInputError(
+                f"{where}: curved must hold one boolean per segment ({nseg}), got {raw.tolist()!r}")
+        flags = raw.astype(bool)
+    if pts[-1, 0] < pts[0, 0]:  # written downstream to upstream
+        pts, flags = pts[::-1].copy(), flags[::-1].copy()
+    size = max(float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1])))
+    tol = _PROFILE_TOL * size
+    pts[np.abs(pts[:, 1]) <= tol, 1] = 0.0  # on the upstream bed level (e.g. a sampled arc's end)
+    for i in range(1, pts.shape[0]):
+        step = pts[i, 0] - pts[i - 1, 0]
+        if step < -tol:
+            raise HydraulicInputError(
+                f"{where}: x decreases from ({_fmt(pts[i - 1, 0])}, {_fmt(pts[i - 1, 1])}) to "
+                f"({_fmt(pts[i, 0])}, {_fmt(pts[i, 1])}) m (point {i}): an overhang; the bed "
+                "must be a function of x, with vertical faces (equal x) allowed"
+            )
+        if step <= tol:
+            pts[i, 0] = pts[i - 1, 0]
+    keep = np.concatenate([[True], np.any(np.abs(np.diff(pts, axis=0)) > tol, axis=1)])
+    # a dropped vertex i removes segment i - 1; the segment leaving the kept vertex remains
+    seg_keep = keep[1:]
+    pts, flags = pts[keep], flags[seg_keep]
+    if pts.shape[0] < 2 or not pts[-1, 0] - pts[0, 0] > tol:
+        raise HydraulicInputError(f"{where}: the profile has no length along x (all x equal)")
+    d = np.diff(pts, axis=0)
+    vertical = d[:, 0] == 0.0
+    turn = np.flatnonzero(vertical[:-1] & vertical[1:] & (d[:-1, 1] * d[1:, 1] < 0.0))
+    if turn.size:
+        j = turn[0] + 1
+        raise HydraulicInputError(
+            f"{where}: the face at x = {_fmt(pts[j, 0])} m goes to z = {_fmt(pts[j, 1])} m and "
+            "back: a wall of zero thickness has no inside (give it a thickness)"
+        )
+    # drop interior vertices between collinear straight segments (same direction), all in one
+    # pass: the segments left on either side of a kept vertex keep their directions
+    if pts.shape[0] > 2:
+        a, b = d[:-1], d[1:]
+        cross = np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+        dot = np.sum(a * b, axis=1)
+        straight = ((cross <= _COLLINEAR_TOL * np.hypot(*a.T) * np.hypot(*b.T)) & (dot > 0.0)
+                    & ~flags[:-1] & ~flags[1:])
+        keep = np.concatenate([[True], ~straight, [True]])
+        # a segment survives where it starts at a kept vertex (it then reaches the next one)
+        pts, flags = pts[keep], flags[keep[:-1]]
+    return pts, flags
+
+
+@dataclass(frozen=True)
+class ProfileBed:
+    """A bed or structure profile of any shape, relative to the upstream bed (SI, per width).
+
+    The bed is the polyline ``points`` between ``start`` (its first x) and ``end`` (its last x)
+    and flat at ``z = 0`` outside it; where the profile begins or ends away from ``z = 0``
+    the bed has a vertical face there. Vertical faces (equal x) are allowed, overhangs are not
+    (:func:`checked_profile`). Read one from a file with :meth:`from_file`
+    (:func:`reference.geometry_import.read_profile`: .csv, or .geo/.msh/.step with gmsh).
+
+    Attributes
+    ----------
+    points : tuple of (float, float)
+        Vertices ``(x, z)`` [m], absolute x, normalised by :func:`checked_profile`; any
+        ``(n, 2)`` array-like is accepted and stored as a tuple of tuples.
+    curved : tuple of bool
+        Per segment, True for a chord of a curved edge (resampled to the requested spacing by
+        :meth:`profile`); ``()`` (the default) when all segments are straight.
+    start, end : float or None
+        First and last x of the profile [m]. None: taken from ``points``. A given ``start``
+        moves the profile as a whole (``points`` are shifted by ``start - points[0][0]``), so
+        ``dataclasses.replace(bed, start=bed.start - x0, end=bed.end - x0)`` shifts it by
+        ``-x0``; ``end`` must then be ``start + (length of the profile)``.
+
+    Raises
+    ------
+    HydraulicInputError
+        For an invalid profile (see :func:`checked_profile`), a flat one (use the smooth bed),
+        or an ``end`` that does not match ``start`` plus the profile's length.
+    """
+
+    points: tuple[tuple[float, float], ...]
+    curved: tuple[bool, ...] = ()
+    start: float | None = None
+    end: float | None = None
+
+    def __post_init__(self) -> None:
+        curved = None if len(self.curved) == 0 else self.curved
+        pts, flags = checked_profile(self.points, curved)
+        size = max(float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1])))
+        if self.start is not None:
+            start = validated_real("[bed]", "start", self.start, "m")
+            pts[:, 0] += start - pts[0, 0]
+            pts[0, 0] = start  # exactly where it was asked to be
+        if self.end is not None:
+            end = validated_real("[bed]", "end", self.end, "m")
+            if abs(end - pts[-1, 0]) > _SHIFT_TOL * max(size, abs(end)):
+                raise HydraulicInputError(
+                    f"[bed] end = {_fmt(end)} m must be start + profile length = "
+                    f"{_fmt(pts[-1, 0])} m: a profile bed moves as a whole (set start only)"
+                )
+        if not np.any(pts[:, 1] != 0.0):
+            raise HydraulicInputError(
+                "[bed] the profile is flat (z = 0 everywhere): use shape = 'smooth'")
+        object.__setattr__(self, "points", tuple((float(x), float(z)) for x, z in pts))
+        object.__setattr__(self, "curved",
+                           tuple(bool(c) for c in flags) if flags.any() else ())
+        object.__setattr__(self, "start", float(pts[0, 0]))
+        object.__setattr__(self, "end", float(pts[-1, 0]))
+
+    @classmethod
+    def from_file(cls, path: str | Path, offset: float = 0.0, group: str | None = None,
+                  name: str | None = None) -> ProfileBed:
+        """The profile of a file, its x shifted by ``offset`` (channel x = file x + offset).
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``.csv`` (columns x, z), or ``.geo``, ``.msh``, ``.step``/``.stp`` (needs gmsh);
+            see :func:`reference.geometry_import.read_profile` for which curve is the bed.
+        offset : float
+            Shift [m] added to the file's x.
+        group : str, optional
+            Physical group of the bed curves (gmsh formats); default "bed" if present.
+        name : str, optional
+            How the file is named in error messages (default: the path).
+
+        Returns
+        -------
+        ProfileBed
+        """
+        from reference.geometry_import import read_profile  # gmsh only loads for its formats
+
+        offset = validated_real("[bed]", "offset", offset, "m")
+        pts, curved = read_profile(path, group=group, name=name)
+        return cls(points=pts, curved=tuple(curved), start=float(pts[0, 0]) + offset)
+
+    # ----------------------------------------------------------------------------------------
+
+    @property
+    def shape(self) -> str:
+        """``"profile"`` (the ``[bed] shape`` of a profile bed)."""
+        return PROFILE
+
+    @property
+    def is_smooth(self) -> bool:
+        """False: a profile bed is never the flat bed (a flat profile is rejected)."""
+        return False
+
+    @property
+    def height(self) -> float:
+        """Highest point of the profile above the upstream bed [m] (>= 0)."""
+        return max(0.0, max(z for _, z in self.points))
+
+    @property
+    def depth(self) -> float:
+        """Lowest point of the profile below the upstream bed [m] (>= 0)."""
+        return max(0.0, -min(z for _, z in self.points))
+
+    @property
+    def relief(self) -> float:
+        """``height + depth`` [m]: the vertical extent of the bed including the flat z = 0."""
+        return self.height + self.depth
+
+    def _padded(self) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """The points with the faces down/up to the flat bed z = 0 at both ends, and flags."""
+        pts = np.array(self.points, dtype=np.float64)
+        flags = (np.array(self.curved, dtype=bool) if self.curved
+                 else np.zeros(pts.shape[0] - 1, dtype=bool))
+        if pts[0, 1] != 0.0:
+            pts = np.vstack([[pts[0, 0], 0.0], pts])
+            flags = np.concatenate([[False], flags])
+        if pts[-1, 1] != 0.0:
+            pts = np.vstack([pts, [pts[-1, 0], 0.0]])
+            flags = np.concatenate([flags, [False]])
+        return pts, flags
+
+    def _runs(self) -> tuple[NDArray[np.float64], ...]:
+        """Distinct x of the padded profile and, per x, the first, last and largest z."""
+        pts, _ = self._padded()
+        xs = pts[:, 0]
+        first = np.concatenate([[True], xs[1:] != xs[:-1]])
+        starts = np.flatnonzero(first)
+        ends = np.concatenate([starts[1:], [xs.size]]) - 1
+        zmax = np.maximum.reduceat(pts[:, 1], starts)
+        return xs[starts], pts[starts, 1], pts[ends, 1], zmax
+
+    def elevation(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Bed elevation ``z_b(x)`` relative to the upstream bed [m], the upper surface.
+
+        Linear between vertices; at a vertical face the top of the face (the larger z, so a
+        point on the face is not below the bed); 0 outside ``[start, end]``.
+
+        Parameters
+        ----------
+        x : array_like
+            Absolute positions [m], any shape, finite.
+
+        Returns
+        -------
+        ndarray
+            Elevations [m], same shape as ``x``.
+
+        Raises
+        ------
+        HydraulicInputError
+            If ``x`` holds NaN or inf.
+        """
+        xa = np.asarray(x, dtype=np.float64)
+        if not np.all(np.isfinite(xa)):
+            raise HydraulicInputError(
+                "ProfileBed.elevation: x (positions in m) contains NaN or inf")
+        ux, zl, zr, zmax = self._runs()
+        flat = xa.ravel()
+        z = np.zeros(flat.shape)
+        inside = (flat >= ux[0]) & (flat <= ux[-1])
+        xi = flat[inside]
+        k = np.clip(np.searchsorted(ux, xi, side="right") - 1, 0, ux.size - 2)
+        f = (xi - ux[k]) / (ux[k + 1] - ux[k])
+        zi = zr[k] + f * (zl[k + 1] - zr[k])
+        at = np.searchsorted(ux, xi)
+        hit = (at < ux.size) & (ux[np.minimum(at, ux.size - 1)] == xi)
+        zi[hit] = zmax[at[hit]]
+        z[inside] = zi
+        return z.reshape(xa.shape)
+
+    def profile(self, x0: float, x1: float, max_spacing: float) -> NDArray[np.float64]:
+        """Polyline of the bed face from ``x0`` to ``x1``, e.g. for ``sph.walls.polyline_walls``.
+
+        Parameters
+        ----------
+        x0, x1 : float
+            Absolute x range [m], ``x0 < x1``; may extend beyond ``[start, end]`` (flat there).
+        max_spacing : float
+            Largest chord [m] of a curved edge, > 0 (typically the particle spacing). Each run
+            of curved chords is resampled at equal arc length with ``ceil(arc / max_spacing)``
+            chords (no finer than it was read). Straight segments are exact and not
+            subdivided: ``polyline_walls`` spaces the particles along each segment itself, and
+            pieces shorter than its spacing would each get a particle.
+
+        Returns
+        -------
+        ndarray, shape (m, 2)
+            Vertices ``(x, z)`` [m]: first ``x0``, last ``x1``, x non-decreasing (a vertical
+            face is two vertices with equal x), every corner of the profile inside
+            ``(x0, x1)`` exact, including the faces to ``z = 0`` at its ends. At ``x0`` the
+            elevation just downstream of it, at ``x1`` the one just upstream of it.
+
+        Raises
+        ------
+        HydraulicInputError
+            For non-finite ``x0``, ``x1``, ``x0 >= x1`` or ``max_spacing <= 0``.
+        """
+        x0 = validated_real("ProfileBed.profile:", "x0", x0, "m")
+        x1 = validated_real("ProfileBed.profile:", "x1", x1, "m")
+        if not x0 < x1:
+            raise HydraulicInputError(
+                f"ProfileBed.profile: x0 = {_fmt(x0)} m must be < x1 = {_fmt(x1)} m")
+        ds = validated_real("ProfileBed.profile:", "max_spacing", max_spacing, "m", gt=0.0)
+        pts, flags = self._padded()
+        # the flat bed beyond the profile, so that x0 and x1 always fall on the polyline
+        if x0 < pts[0, 0]:
+            pts = np.vstack([[x0, 0.0], pts])
+            flags = np.concatenate([[False], flags])
+        if x1 > pts[-1, 0]:
+            pts = np.vstack([pts, [x1, 0.0]])
+            flags = np.concatenate([flags, [False]])
+        xs = pts[:, 0]
+        i = int(np.searchsorted(xs, x0, side="right"))  # first vertex downstream of x0
+        j = int(np.searchsorted(xs, x1, side="left")) - 1  # last vertex upstream of x1
+
+        def on_segment(k: int, x: float) -> NDArray[np.float64]:
+            a, b = pts[k], pts[k + 1]
+            return np.array([x, a[1] + (x - a[0]) / (b[0] - a[0]) * (b[1] - a[1])])
+
+        head = pts[i - 1] if xs[i - 1] == x0 else on_segment(i - 1, x0)
+        tail = pts[j + 1] if xs[j + 1] == x1 else on_segment(j, x1)
+        out = np.vstack([head, pts[i:j + 1], tail])
+        fl = np.concatenate([[flags[i - 1]], flags[i:j], [flags[j]]]) if j >= i else flags[i - 1:i]
+        return _resample_curved(out, fl, ds)
+
+
+def _resample_curved(pts: NDArray[np.float64], flags: NDArray[np.bool_],
+                     ds: float) -> NDArray[np.float64]:
+    """Replace each run of curved chords by equal-arc chords no longer than ``ds``."""
+    if not flags.any():
+        return pts
+    out: list[NDArray[np.float64]] = [pts[:1]]
+    k, n = 0, flags.size
+    while k < n:
+        m = k
+        while m < n and flags[m] == flags[k]:
+            m += 1
+        run = pts[k:m + 1]  # segments k .. m-1, all curved or all straight
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(run, axis=0).T))])
+        chords = max(1, math.ceil(s[-1] / ds - 1e-9))
+        if flags[k] and chords < m - k:  # coarser than read: equal arcs; else keep as read
+            t = s[-1] * np.arange(1, chords + 1) / chords
+            new = np.column_stack([np.interp(t, s, run[:, 0]), np.interp(t, s, run[:, 1])])
+            new[-1] = run[-1]  # the corner at the end of the run exactly
+            out.append(new)
+        else:
+            out.append(run[1:])
+        k = m
+    return np.vstack(out)

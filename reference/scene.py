@@ -18,11 +18,19 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from reference.bed import ANGLED_SHAPES, SHAPES, SMOOTH, Bed, validated_real
+from reference.bed import (
+    ANGLED_SHAPES,
+    PROFILE,
+    SHAPES,
+    SMOOTH,
+    Bed,
+    ProfileBed,
+    validated_real,
+)
 from reference.errors import HydraulicInputError
 from reference.hydraulics import (
     GRAVITY,
@@ -272,7 +280,13 @@ class Fluid:
                                        ("g", "m/s^2", {"gt": 0.0})))
 
 
-def _bed_dict(bed: Bed) -> dict[str, Any]:
+def _bed_dict(bed: Bed | ProfileBed) -> dict[str, Any]:
+    if isinstance(bed, ProfileBed):
+        # the points themselves, not the file: the case (and its key) is the geometry
+        out_p: dict[str, Any] = {"shape": PROFILE, "points": [list(p) for p in bed.points]}
+        if bed.curved:
+            out_p["curved"] = list(bed.curved)
+        return out_p
     if bed.is_smooth:
         return {"shape": "smooth"}
     out: dict[str, Any] = {"shape": bed.shape, "wavelength": bed.wavelength,
@@ -301,9 +315,9 @@ class Scene:
         Case name (non-empty), e.g. for output folders and reports.
     channel : Channel
         Channel length and bed level.
-    bed : Bed
+    bed : Bed or ProfileBed
         Bed shape relative to the upstream bed; default smooth. Its segment must lie inside
-        ``[0, channel.length]``.
+        ``[0, channel.length]``; a profile (structure) bed downstream of the gate.
     fluid : Fluid
         Density, viscosity, gravity.
     control : Control
@@ -324,7 +338,7 @@ class Scene:
 
     name: str
     channel: Channel
-    bed: Bed = field(default_factory=Bed.smooth)
+    bed: Bed | ProfileBed = field(default_factory=Bed.smooth)
     fluid: Fluid = field(default_factory=Fluid)
     control: Control = field(default_factory=Control)
     inflow: Inflow | None = None
@@ -334,15 +348,18 @@ class Scene:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise HydraulicInputError(f"name = {self.name!r} must be a non-empty string")
-        for attr, cls, optional in (("channel", Channel, False), ("bed", Bed, False),
-                                    ("fluid", Fluid, False), ("control", Control, False),
-                                    ("inflow", Inflow, True), ("reservoir", Reservoir, True),
-                                    ("gate", Gate, True)):
+        checks: tuple[tuple[str, tuple[type, ...], bool], ...] = (
+            ("channel", (Channel,), False), ("bed", (Bed, ProfileBed), False),
+            ("fluid", (Fluid,), False), ("control", (Control,), False),
+            ("inflow", (Inflow,), True), ("reservoir", (Reservoir,), True),
+            ("gate", (Gate,), True))
+        for attr, classes, optional in checks:
             value = getattr(self, attr)
-            if not (isinstance(value, cls) or (optional and value is None)):
+            if not (isinstance(value, classes) or (optional and value is None)):
+                others = "".join(f" (or a {c.__name__})" for c in classes[1:])
                 raise HydraulicInputError(
-                    f"Scene.{attr} must be a {cls.__name__}{' or None' if optional else ''}, "
-                    f"got {type(value).__name__}"
+                    f"Scene.{attr} must be a {classes[0].__name__}"
+                    f"{' or None' if optional else ''}, got {type(value).__name__}{others}"
                 )
         if (self.inflow is None) == (self.reservoir is None):
             raise HydraulicInputError(
@@ -351,7 +368,9 @@ class Scene:
             )
         length = self.channel.length
         self._check_gate(length)
-        if not self.bed.is_smooth:
+        if isinstance(self.bed, ProfileBed):
+            self._check_profile(length)
+        elif not self.bed.is_smooth:
             if self.bed.start < 0.0:
                 raise HydraulicInputError(
                     f"[bed] start = {_g(self.bed.start)} m must be >= 0: the corrugations lie "
@@ -363,6 +382,23 @@ class Scene:
                     f"{_g(length)} m"
                 )
         self._check_control(length)
+
+    def _check_profile(self, length: float) -> None:
+        """A profile bed lies between the gate (or x = 0) and the channel end."""
+        bed = self.bed
+        lo = self.gate.position if self.gate is not None else 0.0
+        if bed.start < lo:
+            where = f"the gate at x = {_g(lo)} m" if self.gate is not None else "x = 0"
+            raise HydraulicInputError(
+                f"[bed] the profile starts at x = {_g(bed.start)} m, upstream of {where}: it "
+                "must lie in the channel downstream of the inflow section (move it with "
+                "[bed] offset)"
+            )
+        if bed.end > length * (1.0 + _END_TOL):
+            raise HydraulicInputError(
+                f"[bed] the profile ends at x = {_g(bed.end)} m, beyond [channel] length = "
+                f"{_g(length)} m (move it with [bed] offset or lengthen the channel)"
+            )
 
     def _check_gate(self, length: float) -> None:
         gate = self.gate
@@ -498,6 +534,11 @@ class Scene:
         from reference.swe1d.jump import JumpScene  # the 1D package pulls in numba: load late
 
         inflow = self._need_inflow("the inflow of the 1D model")
+        if isinstance(self.bed, ProfileBed):
+            raise HydraulicInputError(
+                f"scene {self.name!r}: the 1D JumpScene has a flat bed, not shape = 'profile' "
+                "(a structure read from a file is modelled by SPH only)"
+            )
         if not self.bed.is_smooth:
             raise HydraulicInputError(
                 f"scene {self.name!r}: the 1D JumpScene has a flat bed, not shape = "
@@ -704,7 +745,14 @@ class Case:
                 "less than one particle across the inflow; use dx <= y1 (default y1 / 10)"
             )
         bed = self.scene.bed
-        if not bed.is_smooth and dx > bed.amplitude:
+        if isinstance(bed, ProfileBed):
+            if dx > bed.relief:
+                raise HydraulicInputError(
+                    f"[numerics.sph] dx = {_g(dx)} m exceeds the height of the [bed] profile "
+                    f"({_g(bed.relief)} m from its lowest to its highest point, z = 0 "
+                    "included): the structure would be less than one particle high"
+                )
+        elif not bed.is_smooth and dx > bed.amplitude:
             raise HydraulicInputError(
                 f"[numerics.sph] dx = {_g(dx)} m exceeds [bed] amplitude = "
                 f"{_g(bed.amplitude)} m: the corrugations would be less than one particle deep"
@@ -762,7 +810,7 @@ _KEYS: dict[str, tuple[str, ...]] = {
     "inflow": ("y1", "v1", "F1", "q"),
     "reservoir": ("length", "depth"),
     "bed": ("shape", "wavelength", "s_over_tc", "amplitude", "tc_over_y1", "side_angle_deg",
-            "start", "end"),
+            "start", "end", "file", "points", "curved", "offset", "group"),
     "gate": ("position", "opening"),
     "control": ("kind", "depth", "height", "target_toe"),
     "fluid": ("rho", "nu", "g"),
@@ -854,10 +902,11 @@ def load_case(path: str | Path) -> Case:
         raise HydraulicInputError(f"{source}: cannot read the case file ({exc.strerror})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise HydraulicInputError(f"{source}: not valid TOML: {exc}") from exc
-    return case_from_dict(data, source=source)
+    return case_from_dict(data, source=source, base_dir=Path(path).parent)
 
 
-def case_from_dict(d: dict[str, Any], source: str = "<dict>") -> Case:
+def case_from_dict(d: dict[str, Any], source: str = "<dict>",
+                   base_dir: str | Path | None = None) -> Case:
     """Build a validated :class:`Case` from a TOML-shaped dict.
 
     Parameters
@@ -868,6 +917,9 @@ def case_from_dict(d: dict[str, Any], source: str = "<dict>") -> Case:
         ``docs/scenes.md``.
     source : str
         Where ``d`` came from, the prefix of every error message (a file name).
+    base_dir : str or Path, optional
+        Folder against which a relative ``[bed] file`` is resolved (:func:`load_case` passes
+        the case file's folder); default the current directory.
 
     Returns
     -------
@@ -881,12 +933,12 @@ def case_from_dict(d: dict[str, Any], source: str = "<dict>") -> Case:
         inconsistent combination.
     """
     try:
-        return _build(d)
+        return _build(d, Path(base_dir) if base_dir is not None else Path())
     except HydraulicInputError as exc:
         raise HydraulicInputError(f"{source}: {exc}") from exc
 
 
-def _build(d: dict[str, Any]) -> Case:
+def _build(d: dict[str, Any], base_dir: Path) -> Case:
     top = _Table("", d)
     name = top.string("name")
     fl = top.sub("fluid")
@@ -919,7 +971,7 @@ def _build(d: dict[str, Any]) -> Case:
         gt = top.sub("gate")
         gate = Gate(position=gt.real("position", "m", 0.0), opening=gt.real("opening", "m"))
 
-    bed = _bed(top.sub("bed"), y1, gate, channel) if "bed" in top else SMOOTH
+    bed = _bed(top.sub("bed"), y1, gate, channel, base_dir) if "bed" in top else SMOOTH
 
     ct = top.sub("control")
     control = Control(kind=ct.string("kind", "depth"), depth=ct.real("depth", "m", None),
@@ -960,11 +1012,24 @@ def _inflow(tbl: _Table, g: float) -> Inflow:
     return Inflow(y1=y1, v1=v1, g=g)
 
 
-def _bed(tbl: _Table, y1: float | None, gate: Gate | None, channel: Channel) -> Bed:
+_PROFILE_KEYS = ("file", "points", "curved", "offset", "group")
+
+
+def _bed(tbl: _Table, y1: float | None, gate: Gate | None, channel: Channel,
+         base_dir: Path) -> Bed | ProfileBed:
     shape = tbl.string("shape")
+    if shape == PROFILE:
+        return _profile_bed(tbl, base_dir)
     if shape not in SHAPES:
         raise HydraulicInputError(
-            f"[bed] shape = {shape!r} is not a bed shape; use one of {', '.join(SHAPES)}"
+            f"[bed] shape = {shape!r} is not a bed shape; use one of "
+            f"{', '.join((*SHAPES, PROFILE))}"
+        )
+    profile_keys = [k for k in _PROFILE_KEYS if k in tbl]
+    if profile_keys:
+        raise HydraulicInputError(
+            f"[bed] {', '.join(profile_keys)} applies only to shape = 'profile', not to "
+            f"shape = {shape!r}; remove {'it' if len(profile_keys) == 1 else 'them'}"
         )
     if shape == "smooth":
         extra = [k for k in tbl.raw if k != "shape"]
@@ -996,3 +1061,47 @@ def _bed(tbl: _Table, y1: float | None, gate: Gate | None, channel: Channel) -> 
     return Bed(shape=shape, wavelength=wavelength, amplitude=amplitude,
                side_angle_deg=tbl.real("side_angle_deg", "degrees", 45.0), start=start, end=end)
 
+
+
+def _profile_bed(tbl: _Table, base_dir: Path) -> ProfileBed:
+    """``[bed] shape = "profile"``: a polyline from ``file`` or ``points``, moved by ``offset``."""
+    extra = [k for k in tbl.raw if k not in ("shape", *_PROFILE_KEYS)]
+    if extra:
+        raise HydraulicInputError(
+            f"[bed] shape = 'profile' takes no {', '.join(extra)} (its keys: "
+            f"{', '.join(_PROFILE_KEYS)}); remove {'it' if len(extra) == 1 else 'them'}"
+        )
+    offset = tbl.real("offset", "m", 0.0)
+    if tbl.one_of(("file", "points")) == "file":
+        if "curved" in tbl:
+            raise HydraulicInputError(
+                "[bed] curved goes with points, not with file (a file's curves are read from it)")
+        file = tbl.string("file")
+        group = tbl.string("group", None)
+        path = Path(file)
+        if not path.is_absolute():
+            path = base_dir / path
+        return ProfileBed.from_file(path, offset=offset, group=group, name=f"[bed] file = {file!r}")
+    if "group" in tbl:
+        raise HydraulicInputError("[bed] group goes with file (a gmsh physical group), not points")
+    points = tbl.raw["points"]
+    curved = tbl.raw.get("curved", ())
+    if not isinstance(points, list) or not all(
+            isinstance(p, list) and len(p) == 2 for p in points):
+        raise HydraulicInputError(
+            f"[bed] points = {points!r} must be a list of [x, z] pairs (m)")
+    for p in points:
+        for v in p:
+            validated_real("[bed]", "points", v, "m")
+    if not isinstance(curved, list | tuple) or not all(isinstance(c, bool) for c in curved):
+        raise HydraulicInputError(f"[bed] curved = {curved!r} must be a list of booleans")
+    try:
+        bed = ProfileBed(points=tuple(tuple(p) for p in points), curved=tuple(curved))
+    except HydraulicInputError as exc:
+        msg = str(exc)
+        raise HydraulicInputError(msg if msg.startswith("[bed]") else f"[bed] points: {msg}") \
+            from exc
+    if offset == 0.0:
+        return bed
+    assert bed.start is not None and bed.end is not None  # set in __post_init__
+    return replace(bed, start=bed.start + offset, end=bed.end + offset)

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from scipy.interpolate import griddata
+from scipy.ndimage import median_filter
 
 from reference.errors import HydraulicInputError
 from reference.hydraulics import (
@@ -79,7 +80,7 @@ class Flume:
     reach_down : float or None
         Toe to outlet [m]; default L_j + y2.
     hold_toe : bool
-        Run the tailwater controller (:mod:`sph.flume_run`) to hold the toe at x_toe.
+        Run the tailwater controller (:class:`TailwaterController`) to hold the toe at x_toe.
     c0_over_v1 : float
         Speed of sound over V1 (the Mach rule: V1 is the largest speed in the flume).
     alpha, delta, cfl : float
@@ -97,6 +98,25 @@ class Flume:
         the bed drifts (+2.7 % in 0.3 s at 5 particles per y1) and lifts the stream; the
         extrapolated wall does not drift, but let a particle through the bed under the toe
         at t = 0.34 s in the same flume, so it is not the default.
+    wall_viscosity : float
+        Factor on the artificial viscosity of fluid-wall pairs (:class:`Scheme`). 0 by
+        default: a free-slip bed, the frictionless channel of Belanger's balance. With 1 the
+        wall term (alpha h c0 / 8 ~ 650 times water's viscosity at 10 particles per y1)
+        slowed the bottom rows of the 4 m/s stream to 2.6 m/s within 1 m (docs/flume.md).
+    density_diffusion, wall_delta : str, float
+        Form of the density diffusion and its factor across fluid-wall pairs
+        (:class:`Scheme`). Fourtakas et al. (2019) between water particles only by default:
+        across the wall (``wall_delta = 1``, either form) the term acted as a drag on the
+        supercritical stream (its bottom row at 0.6 m/s instead of 4 m/s after 0.8 s at 10
+        particles per y1), the jet left the bed and the toe crept to the gate; Molteni's
+        form without the walls is truncated at the bed (bottom pressure -9.4 % in the
+        still-water tank, docs/sph.md).
+    control_gain, control_time, control_start : float
+        Tailwater controller (:class:`TailwaterController`): proportional gain [m of
+        tailwater per m of toe error], integral time and start [both in sqrt(y1/g), 0.1 s
+        at y1 = 0.1 m]. Until ``control_start`` the tailwater stays at its start value
+        while the initial roller collapses and reforms (fed back, that transient set the
+        loop swinging: the toe read 1.34 m for a 1.0 m target at t = 0.5 s).
     max_density_error : float
         Health bound on |rho/rho0 - 1| of fluid particles. 0.3 (700-1300 kg/m^3 for water,
         the bounds outside which DualSPHysics drops particles by default): in the roller
@@ -126,7 +146,12 @@ class Flume:
     mls_every: int = 0
     max_density_error: float = 0.3
     wall_pressure: str = "continuity"
-    wall_viscosity: float = 1.0
+    wall_viscosity: float = 0.0
+    density_diffusion: str = "fourtakas"
+    wall_delta: float = 0.0
+    control_gain: float = 0.1
+    control_time: float = 40.0
+    control_start: float = 10.0
     viscosity: str = "artificial"
     nu: float = 1.0e-6
     rho0: float = 1000.0
@@ -146,6 +171,14 @@ class Flume:
         if self.tailwater is not None and not self.tailwater > self.y1:
             raise HydraulicInputError(
                 f"flume: tailwater = {self.tailwater!r} m must exceed y1 = {self.y1} m")
+        for name in ("wall_viscosity", "wall_delta", "control_start"):
+            val = getattr(self, name)
+            if not (isinstance(val, int | float) and math.isfinite(val) and val >= 0):
+                raise HydraulicInputError(f"flume: {name} = {val!r} must be a number >= 0")
+        for name in ("control_gain", "control_time"):
+            val = getattr(self, name)
+            if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
+                raise HydraulicInputError(f"flume: {name} = {val!r} must be a positive number")
         if self.viscosity not in ("artificial", "sps"):
             raise HydraulicInputError(
                 f"flume: viscosity = {self.viscosity!r} must be 'artificial' or 'sps'")
@@ -226,6 +259,7 @@ class Flume:
                       delta=self.delta, nu0=self.nu if sps else 0.0, sps=sps, cfl=self.cfl,
                       mls_every=self.mls_every, max_density_error=self.max_density_error,
                       wall_pressure=self.wall_pressure, wall_viscosity=self.wall_viscosity,
+                      density_diffusion=self.density_diffusion, wall_delta=self.wall_delta,
                       rho0=self.rho0, gravity=(0.0, -self.g))
 
     # -- building ----------------------------------------------------------------------------
@@ -342,6 +376,8 @@ class FlumeRun:
     ``series`` maps names to arrays of shape (k,) sampled every ``sample_every`` [s]:
     t, x_toe, x_end, y1, y2, E1, E2, EL_over_E1, tailwater, h_out, q2, n_fluid.
     ``summary`` holds the JSON-ready answer (SI units; each SPH quantity with a ``_std``).
+    ``depth_history`` is the clear-water depth [m] of every column (centres
+    ``profile["x"]``) at every sample, shape (k, m): the measurements can be re-read from it.
     """
 
     flume: Flume
@@ -349,6 +385,7 @@ class FlumeRun:
     summary: dict[str, float | int | bool | str | None]
     profile: dict[str, np.ndarray]
     fields: dict[str, np.ndarray]
+    depth_history: np.ndarray | None = None
 
 
 class FlumeProbe:
@@ -365,6 +402,10 @@ class FlumeProbe:
         self.eta_sum = np.zeros(self.edges.size - 1)
         self.eta_n = np.zeros(self.edges.size - 1)
         self.average_from = math.inf
+        # the rise must last one y1 (not TOE_PERSIST = 3 columns): at 10 particles per y1 a
+        # blob of roller water falling back onto the jet met 3 columns and read as the toe
+        self.persist = max(jd.TOE_PERSIST, round(fl.y1_eff / fl.dx))
+        self.depths: list[np.ndarray] = []  # clear-water depth per column, every sample
         self.xc = 0.5 * (self.edges[:-1] + self.edges[1:])  # column centres [m]
         # mean bed level of each column (0 on the smooth bed, below 0 over corrugations)
         sub = self.xc[:, None] + fl.dx * (np.arange(8)[None, :] / 8.0 - 0.4375)
@@ -393,13 +434,18 @@ class FlumeProbe:
         # tailwater): with the controller's current y_t the threshold fell as y_t fell, the
         # toe read further upstream, and the loop ran away
         xc, dvol = self.volume_depth(sim)
-        loc = jd.locate_jump(xc, dvol, fl.y1_eff, fl.tailwater_depth)
+        loc = jd.locate_jump(xc, dvol, fl.y1_eff, fl.tailwater_depth, persist=self.persist)
+        self.depths.append(dvol.copy())
         flow = jd.section_flow(p.x, p.y, p.u, p.kind, sim.s.mass, self.x2, fl.dx, fl.bed_z,
                                rho=p.rho, width=fl.y2_belanger, datum=0.0, h=sim.s.h)
         # y1 midway between the gate and the toe: the stream that reaches the jump (a fixed
         # section ends up inside the roller when the toe moves upstream of it)
         x1 = 0.5 * min(loc.x_toe, fl.toe) if math.isfinite(loc.x_toe) else self.x1
-        m = jd.jump_measures((xc, dvol), max(x1, 2.0 * fl.dx), self.x2, fl.q, g=fl.g)
+        # depths at the y1 and y2 sections: running medians over one y1 either side (a
+        # column's count is +-1 particle, +-dx; blobs of roller water falling onto the jet
+        # are outliers a mean would keep)
+        dmed = median_filter(dvol, size=2 * self.persist + 1, mode="nearest")
+        m = jd.jump_measures((xc, dmed), max(x1, 2.0 * fl.dx), self.x2, fl.q, g=fl.g)
         if self.controller is not None:
             self.controller.update(sim.t, loc.x_toe)
         ob = self.setup.open_boundaries
@@ -455,9 +501,11 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     controller = None
     if flume.hold_toe:
         yt = flume.tailwater_depth
-        controller = TailwaterController(ob, x_target=flume.toe, y_t0=yt, kp=0.2,
-                                         t_i=20.0 * scale, y_min=1.2 * flume.y1_eff,
-                                         y_max=1.5 * yt)
+        controller = TailwaterController(ob, x_target=flume.toe, y_t0=yt,
+                                         kp=flume.control_gain,
+                                         t_i=flume.control_time * scale,
+                                         t_start=flume.control_start * scale,
+                                         y_min=1.2 * flume.y1_eff, y_max=1.5 * yt)
     probe = FlumeProbe(setup, controller)
     probe.average_from = t_end - average
     sample_every = SAMPLE_EVERY_Y1 * scale
@@ -483,7 +531,8 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         eta = np.where(probe.eta_n > 0, probe.eta_sum / np.maximum(probe.eta_n, 1), np.nan)
     grids = final_fields(sim, flume, setup) if fields else {}
     return FlumeRun(flume, series, summary,
-                    {"x": probe.xc, "eta": eta, "bed": flume.bed_z(probe.xc)}, grids)
+                    {"x": probe.xc, "eta": eta, "bed": flume.bed_z(probe.xc)}, grids,
+                    np.array(probe.depths))
 
 
 def final_fields(sim: Simulation, flume: Flume, setup: FlumeSetup) -> dict[str, np.ndarray]:

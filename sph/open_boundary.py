@@ -301,6 +301,10 @@ class TailwaterController:
         Integral time [s].
     y_min, y_max : float
         Bounds of the tailwater [m].
+    t_start : float
+        Time [s] before which the tailwater is held at y_t0 and the toe is not fed back
+        (the start-up: the initial roller first collapses and reforms, and a PI loop fed
+        with that transient overshoots).
     """
 
     boundaries: OpenBoundaries
@@ -313,6 +317,7 @@ class TailwaterController:
     integral: float = 0.0
     y_t: float = math.nan
     t_last: float = math.nan
+    t_start: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("y_t0", "kp", "t_i"):
@@ -322,8 +327,9 @@ class TailwaterController:
         self.y_t = self.y_t0
 
     def update(self, t: float, x_toe: float) -> float:
-        """Feed the toe measured at time t [s] (NaN: no jump seen; hold); returns y_t [m]."""
-        if math.isfinite(x_toe):
+        """Feed the toe measured at time t [s] (NaN: no jump seen, or before t_start: hold);
+        returns y_t [m]."""
+        if math.isfinite(x_toe) and t >= self.t_start:
             err = x_toe - self.x_target
             step = err * (t - self.t_last) if math.isfinite(self.t_last) else 0.0
             self.t_last = t

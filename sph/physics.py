@@ -13,7 +13,9 @@ Formulation of the source paper (Syamsuri & Bhimadi, eqs. 5-10), per unit depth,
   d v_i/dt += sum_j m_j 4 nu0 r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij
 - optional density diffusion (Molteni & Colagrossi 2009), delta-SPH:
   d rho_i/dt += delta h c0 sum_j 2 (rho_j - rho_i) r_ji . grad_i W_ij / (r_ij^2 + eta^2) m_j/rho_j
-  (r_ji = r_j - r_i: diffusive, a denser neighbour raises rho_i)
+  (r_ji = r_j - r_i: diffusive, a denser neighbour raises rho_i), or the form of Fourtakas
+  et al. (2019) with the hydrostatic part of rho_j - rho_i taken off (first order in p/B);
+  fluid-wall pairs optionally left out (``wall_delta``)
 
 The pair loop follows :mod:`sph.neighbours`: particles sorted by cell, each particle i
 gathers over the 3x3 cell stencil (one contiguous range of j per stencil row) and writes
@@ -92,7 +94,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                  ymin: float, cell: float, ncx: int, ncy: int, drho: np.ndarray,
                  ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
                  visc_max: np.ndarray, power_visc: np.ndarray,
-                 wall_visc: float = 1.0) -> None:
+                 wall_visc: float = 1.0, wall_delta: float = 1.0, hydro_x: float = 0.0,
+                 hydro_y: float = 0.0) -> None:
     """Rates of change of every particle (arrays sorted by cell).
 
     Parameters
@@ -135,11 +138,23 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     wall_visc : float
         Factor on the artificial viscosity of fluid-wall pairs (1: as between fluid
         particles; 0: a free-slip wall as far as the artificial viscosity goes).
+    wall_delta : float
+        Factor on the density diffusion of fluid-wall pairs, for the fluid and for the wall
+        particle (1: as between fluid particles; 0: the walls' density follows continuity
+        alone). In the flume, 1 with the Molteni-Colagrossi form slowed a 4 m/s stream over
+        the bed to 0.6 m/s in its bottom row within 0.8 s (docs/flume.md).
+    hydro_x, hydro_y : float
+        rho0 g / c0^2 [kg/m^4] along x and y (g the gravity vector): the hydrostatic density
+        difference rho0 g . (r_j - r_i) / c0^2 is taken off rho_j - rho_i in the diffusion
+        (Fourtakas et al. 2019, to first order in p/B), so that water at rest does not
+        diffuse, also where the kernel is truncated (free surface, walls left out). 0 and 0:
+        Molteni & Colagrossi (2009).
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
     eta2 = 0.01 * h * h
     dcoef = delta * h * c0 * 2.0
+    dcoef_wall = dcoef * wall_delta
     periodic = period_x > 0.0
     # a particle's candidates lie in 9 cells (3 stencil rows of 3): 9 x the fullest cell
     # bounds its neighbour list (a serial loop: an array expression would be a parallel region)
@@ -169,6 +184,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             # too for a boundary i (between two boundary particles v_ij = 0: only density
             # diffusion would act, between wall particles; DualSPHysics skips the pair)
             skip = SKIP_ALWAYS | (SKIP_BOUNDARY if kind[i] == BOUNDARY else 0)
+            # density diffusion of i's pairs: a wall i has fluid neighbours only
+            dc_i = dcoef_wall if kind[i] == BOUNDARY else dcoef
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             # pass 1: the neighbour list, without branches (about 2/3 of the candidates of the
             # 3x3 cells lie outside the support: a branch on each mispredicts often)
@@ -204,8 +221,10 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                 d_rho += mass * vdotr * f
                 inv_r2 = 1.0 / (r2 + eta2)
                 # density diffusion (f < 0: a denser neighbour raises rho_i); without a branch
-                # on dcoef > 0, which cost more (~4 %) than the term: dcoef = 0 adds exactly 0
-                d_rho -= dcoef * (rho[j] - rhoi) * r2 * f * inv_r2 * vol[j]
+                # on dc > 0, which cost more (~4 %) than the term: dc = 0 adds exactly 0
+                dc = dcoef_wall if kind[j] == BOUNDARY else dc_i
+                drho_ji = rho[j] - rhoi + hydro_x * rx + hydro_y * ry  # dynamic part
+                d_rho -= dc * drho_ji * r2 * f * inv_r2 * vol[j]
                 mu = h * vdotr * inv_r2
                 vmax = max(vmax, abs(mu))
                 if fluid:

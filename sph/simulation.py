@@ -12,8 +12,10 @@ with the variable step of DualSPHysics (Crespo et al. 2015):
 dt = CFL min(min_i sqrt(h/|a_i|), h / (c0 + max_ij |h v_ij.r_ij/(r_ij^2 + eta^2)|)).
 
 The health check is always on: NaN, particles leaving the domain or crossing the bottom,
-density outside rho0 (1 +/- max_density_error), dt collapse. A failing run raises
-:class:`SimulationError` with what, where, when and what to change, and keeps its last state.
+density outside rho0 (1 +/- max_density_error), dt collapse, and in a closed system the
+mechanical energy rising above its running minimum (``check_energy``; docs/sph.md). A failing
+run raises :class:`SimulationError` with what, where, when and what to change (every message
+names the CFL factor), and keeps its last state.
 """
 
 from __future__ import annotations
@@ -46,6 +48,23 @@ from sph.physics import (
 from sph.repulsive import repulsive_forces
 from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress
 from sph.wall_pressure import extrapolate_wall_pressure
+
+#: The energy check's tolerance: the mechanical energy of a closed system
+#: (:meth:`Simulation._mechanical_energy`) may rise above its running minimum by this fraction
+#: of the energy the fluid held at the start above its lowest state (potential energy above
+#: the lowest fluid particle, plus kinetic and elastic). Measured every step
+#: (docs/validation.md): finished dam breaks at CFL <= 0.4 (a/10, a/20; alpha 0-0.1, c0 5-20x,
+#: delta 0 or MLS too) and the still-water tanks rise by 0-1.2e-4 of it, 5e-4 with extrapolated
+#: wall pressure; the broken dam breaks (CFL 0.5-0.6) by 0.69-24 %. 0.5 % is 10x above every
+#: healthy rise and below every broken one (and below the stability map's own flag, 1 % of the
+#: energy a dam break can release: this scale is 1.19-1.22x that).
+ENERGY_GROWTH_TOLERANCE = 0.005
+#: Steps between evaluations of the energy check: measured cost 0.12-0.42 % of the steps' time
+#: (dam breaks at a/40-a/10, one thread); 50 steps are 0.015-0.04 s of a dam break at a/10.
+ENERGY_CHECK_EVERY = 50
+#: A failure within this many steps of the start is put down to the time step first (the CFL
+#: blow-ups of the stability map (CFL 0.6-2.0) fail within 10-250 steps; docs/validation.md).
+EARLY_STEPS = 500
 
 
 class SimulationError(RuntimeError):
@@ -105,6 +124,14 @@ class Scheme:
     wall_viscosity : float
         Factor on the artificial viscosity between fluid and wall particles (1: unchanged; 0
         makes the walls free-slip for it: the bed of Belanger's frictionless channel).
+    density_diffusion : str
+        Form of the density diffusion (coefficient ``delta``): "molteni" (Molteni &
+        Colagrossi 2009) or "fourtakas" (Fourtakas et al. 2019: the hydrostatic part of the
+        density difference, from ``gravity``, is taken off, so water at rest does not
+        diffuse where the kernel is truncated; to first order in p/B).
+    wall_delta : float
+        Factor on the density diffusion between fluid and wall particles (1: as between
+        fluid particles; 0: none, the walls' density follows continuity alone).
     """
 
     dx: float
@@ -124,17 +151,22 @@ class Scheme:
     max_density_error: float = 0.1
     wall_pressure: str = "continuity"
     wall_viscosity: float = 1.0
+    density_diffusion: str = "molteni"
+    wall_delta: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("c0", "rho0", "cfl", "max_density_error"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
                 raise HydraulicInputError(f"{name} must be a positive finite number, got {val}")
-        for name in ("alpha", "delta", "eps_xsph", "nu0", "wall_viscosity"):
+        for name in ("alpha", "delta", "eps_xsph", "nu0", "wall_viscosity", "wall_delta"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val >= 0):
                 raise HydraulicInputError(f"{name} must be >= 0, got {val}")
         kernel_kind(self.kernel)
+        if self.density_diffusion not in ("molteni", "fourtakas"):
+            raise HydraulicInputError(f"density_diffusion must be 'molteni' or 'fourtakas', "
+                                      f"got {self.density_diffusion!r}")
         if self.wall_pressure not in ("continuity", "extrapolated"):
             raise HydraulicInputError(f"wall_pressure must be 'continuity' or 'extrapolated', "
                                       f"got {self.wall_pressure!r}")
@@ -210,14 +242,39 @@ class RunStats:
     dt_min: float = math.inf
     dt_max: float = 0.0
     energy_dissipated: float = 0.0
+    energy_rise_max: float = 0.0  # largest rise of the mechanical energy over its minimum, J/m
 
 
 class Simulation:
-    """Particles advanced in time by a :class:`Scheme` inside a :class:`Domain`."""
+    """Particles advanced in time by a :class:`Scheme` inside a :class:`Domain`.
+
+    Parameters
+    ----------
+    particles, scheme, domain
+        The state, the numerics and the box.
+    callbacks : list of Callback, optional
+        Called on their schedules.
+    threads : int, optional
+        Numba threads for this run (default: all).
+    boundaries : list of StepBoundary, optional
+        Applied every step (open boundaries: inflow, outflow).
+    check_energy : bool or None
+        Stop the run when the mechanical energy (kinetic + potential + elastic of the fluid,
+        :meth:`energies`, plus the dynamic walls' elastic energy), evaluated every
+        :data:`ENERGY_CHECK_EVERY` steps, rises above its running minimum by more than
+        :data:`ENERGY_GROWTH_TOLERANCE` of the energy the fluid held above its lowest state at
+        the start (``stats.energy_rise_max`` keeps the largest rise seen). None (default) = on
+        where energy cannot legitimately grow: off with step
+        boundaries (they bring fluid and its energy in), with repulsive walls (the energy
+        stored in their repulsion is not counted) and with a body force along a periodic x
+        (it drives the flow, and the wrap makes x-potential energy jump). Set False when a
+        callback drives the flow.
+    """
 
     def __init__(self, particles: Particles, scheme: Scheme, domain: Domain,
                  callbacks: list[Callback] | None = None, threads: int | None = None,
-                 boundaries: list[StepBoundary] | None = None) -> None:
+                 boundaries: list[StepBoundary] | None = None,
+                 check_energy: bool | None = None) -> None:
         self.p = particles
         self.s = scheme
         self.domain = domain
@@ -230,6 +287,9 @@ class Simulation:
         self.threads = (numba.get_num_threads() if threads is None
                         else min(threads, numba.config.NUMBA_NUM_THREADS))
         self.kernel = kernel_kind(scheme.kernel)
+        # rho0 g / c0^2 of the Fourtakas et al. (2019) density diffusion (0: Molteni's)
+        k = scheme.rho0 / scheme.c0**2 if scheme.density_diffusion == "fourtakas" else 0.0
+        self.hydro = (k * scheme.gravity[0], k * scheme.gravity[1])
         h = scheme.h
         margin = 4.0 * h
         self.repulsive = bool(np.any(particles.kind == REPULSIVE))
@@ -275,6 +335,11 @@ class Simulation:
         self.used_shepard = np.zeros(n, np.int8)
         self.stats = RunStats()
         self._rates_ready = False
+        off = self.energy_check_off_reason()
+        self.check_energy = off is None if check_energy is None else bool(check_energy)
+        self._e_min = math.inf  # running minimum of the mechanical energy [J/m] ...
+        self._t_e_min = 0.0  # ... and when it was reached [s]
+        self._e_scale = math.nan  # energy above the lowest state at the first check [J/m]
 
     # -- one force evaluation ---------------------------------------------------------------
     def _sort(self) -> None:
@@ -302,7 +367,7 @@ class Simulation:
                      s.gravity[0], s.gravity[1],
                      self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
                      self.ax, self.ay, self.xu, self.xv, self.visc, self.power,
-                     s.wall_viscosity)
+                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1])
         if self.repulsive:
             repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
                              s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
@@ -345,38 +410,116 @@ class Simulation:
         return min(s.cfl * min(dt_f, dt_cv), dt_nu)
 
     # -- health -------------------------------------------------------------------------------
-    def _check(self, dt: float, dt0: float) -> None:
+    def energy_check_off_reason(self) -> str | None:
+        """Why the automatic energy check (``check_energy=None``) is off here; None if on."""
+        if self.boundaries:
+            return "step boundaries bring fluid and energy in"
+        if self.repulsive:
+            return "repulsive walls store energy that energies() does not count"
+        if self.domain.periodic and self.s.gravity[0] != 0.0:
+            return "a body force along the periodic x drives the flow"
+        return None
+
+    def _advice(self, other: str, cfl_first: bool) -> str:
+        """What to change: ``other`` and lowering the CFL factor, the latter first if asked."""
+        cfl = f"lower the CFL factor (now {self.s.cfl:g}, e.g. to {0.5 * self.s.cfl:.3g})"
+        return f"{cfl}, or {other}" if cfl_first else f"{other}, or {cfl}"
+
+    def _check(self, dt: float, dt0: float, energy: bool = False) -> None:
         p, d, s = self.p, self.domain, self.s
         f = self.fluid
         where = f"at t = {self.t:.4g} s (step {self.stats.n_steps})"
+        # a blow-up within the first steps is the time step's doing: name the CFL first
+        early = self.stats.n_steps < EARLY_STEPS
         bad = ~(np.isfinite(p.x) & np.isfinite(p.y) & np.isfinite(p.u) & np.isfinite(p.v)
                 & np.isfinite(p.rho))
         if bad.any():
             i = int(np.argmax(bad))
-            raise SimulationError(f"sph: NaN/inf in particle {p.ids[i]} {where}; lower the CFL "
-                                  f"factor (now {s.cfl}) or raise c0 (now {s.c0} m/s)", p, self.t)
+            raise SimulationError(f"sph: NaN/inf in particle {p.ids[i]} {where}; "
+                                  + self._advice(f"raise c0 (now {s.c0:.4g} m/s)", True),
+                                  p, self.t)
         out = f & ((p.x < d.xmin) | (p.x > d.xmax) | (p.y > d.ymax) | (p.y < d.ymin))
         if out.any():
             i = int(np.argmax(out))
             raise SimulationError(
                 f"sph: fluid particle {p.ids[i]} left the domain at ({p.x[i]:.3g}, {p.y[i]:.3g}) m "
-                f"{where}; enlarge the domain or lower the CFL factor", p, self.t)
+                f"{where}; " + self._advice("enlarge the domain", early), p, self.t)
         through = f & (p.y < d.bottom)
         if through.any():
             i = int(np.argmax(through))
             raise SimulationError(
                 f"sph: fluid particle {p.ids[i]} crossed the bottom wall at x = {p.x[i]:.3g} m "
-                f"{where}; raise c0 (now {s.c0} m/s) or add boundary layers", p, self.t)
+                f"{where}; " + self._advice(f"raise c0 (now {s.c0:.4g} m/s) or add boundary "
+                                            "layers", early), p, self.t)
         err = np.abs(p.rho[f] / s.rho0 - 1.0)
         if err.size and err.max() > s.max_density_error:
             i = int(np.flatnonzero(f)[np.argmax(err)])
             raise SimulationError(
                 f"sph: density of particle {p.ids[i]} at ({p.x[i]:.3g}, {p.y[i]:.3g}) m is "
-                f"{p.rho[i]:.1f} kg/m^3, {100 * err.max():.0f} % off rho0 {where}; raise c0 "
-                f"(now {s.c0:.4g} m/s) or add viscosity", p, self.t)
+                f"{p.rho[i]:.1f} kg/m^3, {100 * err.max():.0f} % off rho0 {where}; "
+                + self._advice(f"raise c0 (now {s.c0:.4g} m/s) or add viscosity", early),
+                p, self.t)
         if dt < 1.0e-3 * dt0:
-            raise SimulationError(f"sph: time step collapsed to {dt:.3g} s {where}; the flow is "
-                                  "blowing up: lower the CFL factor or add viscosity", p, self.t)
+            raise SimulationError(f"sph: time step collapsed to {dt:.3g} s (from {dt0:.3g} s) "
+                                  f"{where}; the flow is blowing up: "
+                                  + self._advice("add viscosity", True), p, self.t)
+        if energy and self.check_energy:
+            self._check_energy(where)
+
+    def _elastic_energy(self, which: np.ndarray) -> float:
+        """Elastic energy sum_i m e(rho_i) [J/m] of the particles selected by ``which``."""
+        s = self.s
+        r = self.p.rho[which] / s.rho0
+        e = s.b / s.rho0 * (r ** (GAMMA - 1.0) / (GAMMA - 1.0) + 1.0 / r - GAMMA / (GAMMA - 1.0))
+        return s.mass * float(np.sum(e))
+
+    def _mechanical_energy(self) -> float:
+        """What the energy check conserves [J/m]: kinetic + potential + elastic energy of the
+        fluid (:meth:`energies`) plus the elastic energy of the dynamic wall particles (with
+        ``wall_pressure="continuity"``).
+
+        The walls' share matters: where the flow strikes a wall, the wall particles' density
+        (continuity) stores energy and gives it back a few steps later; without it the fluid's
+        energy rose by up to 2.3 % of the check's scale, step by step, in healthy dam breaks
+        (with it: at most 1e-4; docs/validation.md)."""
+        e = self.energies()
+        # extrapolated wall pressure makes the walls' density a function of the fluid's, not a
+        # store (counting it: a 3.5e-3 rise in a healthy dam break at a/10, without: 5e-5)
+        walls = (0.0 if self.extrapolate_walls
+                 else self._elastic_energy(self.p.kind == BOUNDARY))
+        return e["kinetic"] + e["potential"] + e["elastic"] + walls
+
+    def _check_energy(self, where: str) -> None:
+        """Stop a closed system whose mechanical energy rose above its running minimum by more
+        than ENERGY_GROWTH_TOLERANCE of its initial energy above the lowest state."""
+        p, s, f = self.p, self.s, self.fluid
+        e = self._mechanical_energy()
+        if not math.isfinite(self._e_scale):
+            # energy above the lowest state: the fluid's potential energy above its lowest
+            # particle (along gravity), plus its kinetic and elastic energy
+            gx, gy = s.gravity
+            pe = -s.mass * (gx * p.x[f] + gy * p.y[f])
+            lowest = float(np.min(pe)) if pe.size else 0.0
+            ke = 0.5 * s.mass * float(np.sum(p.u[f] ** 2 + p.v[f] ** 2))
+            self._e_scale = (float(np.sum(pe)) - pe.size * lowest + ke
+                             + self._elastic_energy(f))
+        if e < self._e_min:
+            self._e_min, self._t_e_min = e, self.t
+        rise = e - self._e_min
+        self.stats.energy_rise_max = max(self.stats.energy_rise_max, rise)
+        limit = ENERGY_GROWTH_TOLERANCE * self._e_scale
+        if self._e_scale > 0.0 and rise > limit:
+            speed = np.hypot(p.u, p.v)
+            i = int(np.flatnonzero(f)[np.argmax(speed[f])])
+            raise SimulationError(
+                f"sph: mechanical energy rose {rise:.3g} J/m above its minimum (at t = "
+                f"{self._t_e_min:.4g} s), {100 * rise / self._e_scale:.3g} % of the "
+                f"{self._e_scale:.3g} J/m the fluid held above its lowest state (limit "
+                f"{100 * ENERGY_GROWTH_TOLERANCE:g} %) {where}, fastest particle {p.ids[i]} at "
+                f"({p.x[i]:.3g}, {p.y[i]:.3g}) m at {speed[i]:.3g} m/s; nothing drives this "
+                f"closed system, so the scheme made the energy: "
+                + self._advice(f"raise c0 (now {s.c0:.4g} m/s)", True)
+                + " (Simulation(check_energy=False) if a callback does drive it)", p, self.t)
 
     # -- the loop -----------------------------------------------------------------------------
     def _fire_callbacks(self) -> None:
@@ -408,6 +551,8 @@ class Simulation:
             self._rates(p.u, p.v, p.rho)
             self._rates_ready = True
         dt0 = self._dt()
+        if self.check_energy:  # the reference state: the scale and the first minimum
+            self._check_energy(f"at t = {self.t:.4g} s (step {st.n_steps})")
         self._fire_callbacks()
         last_report = wall0
         n0 = st.n_steps
@@ -438,14 +583,15 @@ class Simulation:
             st.energy_dissipated -= dt * float(np.sum(self.power))
             if self.s.mls_every and st.n_steps % self.s.mls_every == 0:
                 self._filter_density()
-            if st.n_steps % check_every == 0:
-                self._check(dt_cfl, dt0)
+            energy = self.check_energy and st.n_steps % ENERGY_CHECK_EVERY == 0
+            if energy or st.n_steps % check_every == 0:
+                self._check(dt_cfl, dt0, energy)
             self._fire_callbacks()
             now = time.perf_counter()
             if progress is not None and now - last_report > 0.5:
                 progress(self.t, t_end, st.n_steps, now - wall0)
                 last_report = now
-        self._check(dt0, dt0)
+        self._check(dt0, dt0, energy=True)
         st.wall_time_s += time.perf_counter() - wall0
         steps = st.n_steps - n0
         n_active = p.n - int(np.count_nonzero(p.kind == INACTIVE))  # the pool costs nothing

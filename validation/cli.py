@@ -2,8 +2,11 @@
 
 ``hjump jump``   one jump: Belanger's analytic answer, the 1D model's or an SPH flume's.
 ``hjump run``    one scene file (TOML) with one method, its files under --out.
-``hjump report`` the main job: the default smooth-bed jump and the 1D verification suites,
-                 written as JSON, CSV, PNG and an HTML page.
+``hjump compare`` one scene file with several methods, side by side (validation.compare).
+``hjump sweep``  a parameter sweep of scene files on Dask (validation.sweep).
+``hjump report`` the main job: the SPH default case (smooth bed, F1 = 4) beside the 1D model
+                 and Belanger, the Lopez et al. (2010) case and the verification suites,
+                 written as JSON, CSV, PNG and an HTML page (``--suite quick|full``).
 
 Errors in the input or a failed run end with a one-line message on stderr and exit status 2;
 never a traceback, never NaN in the output.
@@ -192,13 +195,67 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from reference.scene import load_case
+    from validation.compare import (
+        all_failed,
+        compare_case,
+        format_compare,
+        parse_methods,
+        write_compare,
+    )
+
+    methods = parse_methods(args.methods)
+    case = load_case(args.scene)
+
+    def progress(method: str) -> Progress | None:
+        if method == "sph":
+            return SimProgress(f"sph {case.scene.name}")
+        return Progress(f"swe1d {case.scene.name}") if method == "swe1d" else None
+
+    res = compare_case(case, methods, out_dir=args.out, progress=progress)
+    if args.out:
+        write_compare(res, args.out)
+    print(_finite_json(res) if args.json else format_compare(res))
+    if all_failed(res):  # some failing is an answer (a method refuses a bed); all is an error
+        sys.stderr.write(f"hjump: error: every method failed on {args.scene}\n")
+        return EXIT_ERROR
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from validation.sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    out = args.out if args.out else f"out/sweeps/{sweep.name}"
+    res = run_sweep(sweep, out, scheduler=args.scheduler, workers=args.workers,
+                    retry_failed=args.retry_failed)
+    print(res.summary_line())
+    for p in res.paths:
+        print(p)
+    return res.exit_status()
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from validation.report import write_report
 
+    if args.quick and args.suite not in (None, "quick"):
+        raise HydraulicInputError(f"--quick (deprecated: --suite quick) contradicts --suite "
+                                  f"{args.suite}")
+    if args.quick:
+        sys.stderr.write("hjump: --quick is deprecated; use --suite quick\n")
+    suite_name = args.suite or "quick"
     progress = Progress("report", enabled=None)
-    paths = write_report(args.out, quick=args.quick, log=progress.enabled)
+    t0 = time.perf_counter()
+    paths = write_report(args.out, suite_name=suite_name, log=progress.enabled,
+                         use_cache=not args.no_cache)
     for p in paths:
         print(p)
+    html_path = next(p for p in paths if p.name == "report.html")
+    sys.stderr.write(f"hjump report ({suite_name}): {time.perf_counter() - t0:.1f} s; open "
+                     f"{Path(html_path).resolve()}\n")
     return 0
 
 
@@ -301,9 +358,32 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--out", help="folder for summary JSON, CSV series, VTU snapshots, fields")
     rn.add_argument("--json", action="store_true", help="print one JSON object")
     rn.set_defaults(func=_cmd_run)
-    r = sub.add_parser("report", help="the main job: default jump + verification, with report")
-    r.add_argument("--out", default="out", help="output folder (default ./out)")
-    r.add_argument("--quick", action="store_true", help="coarser sweeps (for tests)")
+    c = sub.add_parser("compare", help="one scene file with several methods, side by side")
+    c.add_argument("scene", help="scene file, e.g. data/scenes/smooth_f4.toml")
+    c.add_argument("--methods", help="comma-separated, in order (default belanger,swe1d,sph)")
+    c.add_argument("--out", help="folder: <method>/ of each method, compare.json, compare.csv")
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.set_defaults(func=_cmd_compare)
+    sw = sub.add_parser("sweep", help="a parameter sweep (SWEEP.toml) on Dask; see docs/sweeps.md")
+    sw.add_argument("sweep", help="sweep file, e.g. data/sweeps/froude_smooth.toml")
+    sw.add_argument("--scheduler", help="address of a running Dask scheduler (default: a "
+                                        "LocalCluster)")
+    sw.add_argument("--workers", type=int, help="LocalCluster worker processes, 1 thread each "
+                                                "(default: the CPU count)")
+    sw.add_argument("--out", help="output folder (default out/sweeps/<sweep name>)")
+    sw.add_argument("--retry-failed", action="store_true",
+                    help="run again the cases whose failure is stored")
+    sw.set_defaults(func=_cmd_sweep)
+    r = sub.add_parser("report", help="the main job: the SPH default case, the comparison "
+                                      "and validation suites, as an HTML report")
+    r.add_argument("--out", default="out", help="output folder (default ./out); results are "
+                                                "cached in OUT/cache")
+    r.add_argument("--suite", choices=["quick", "full"],
+                   help="quick (default: minutes on 2 cores) or full (hours: 10 particles per "
+                        "y1, the Lopez case at the paper's dx, the SPH dam break)")
+    r.add_argument("--quick", action="store_true", help="deprecated: same as --suite quick")
+    r.add_argument("--no-cache", action="store_true",
+                   help="run every suite again instead of reusing OUT/cache")
     r.set_defaults(func=_cmd_report)
     return p
 

@@ -41,3 +41,16 @@ def load(name: str, data_dir: Path = DATA_DIR) -> Dataset:
         except ValueError:
             cols[key] = np.array(raw)
     return Dataset(name, citation, cols)
+
+
+LOPEZ_TABLE1 = "lopez2010_table1.csv"
+
+
+def lopez2010_table1(data_dir: Path = DATA_DIR) -> Dataset:
+    """The source paper's Table 1 (the Lopez et al. 2010 reservoir case as reproduced there).
+
+    Columns (floats, shape (4,)): ``t_s`` [s], ``y1_m`` [m], ``v1_m_s`` [m/s], ``F1``,
+    ``y2_analytic_m`` (Belanger) [m], ``y2_sph1_m`` (artificial viscosity) [m],
+    ``y2_sph2_m`` (SPS) [m]; the citation and the notes on the t = 5 s row in ``citation``.
+    """
+    return load(LOPEZ_TABLE1, data_dir)

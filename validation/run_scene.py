@@ -1,7 +1,8 @@
 """``hjump run SCENE.toml``: one scene, one method, the measured jump and its files.
 
 Methods: ``belanger`` (analytic, smooth bed), ``swe1d`` (the 1D model; smooth bed, depth or
-tailgate control) and ``sph`` (the flume of :mod:`sph.flume`). Every answer carries its wall
+tailgate control) and ``sph`` (the flume of :mod:`sph.flume`; a ``[reservoir]`` scene runs
+the reservoir release of :mod:`sph.reservoir` instead). Every answer carries its wall
 time and, for SPH, each measured quantity its ``_std`` (fluctuation over the averaging
 window). With ``out`` the run writes ``summary.json``; SPH also writes ``series.csv`` (time
 series), ``profile.csv`` (time-averaged surface), ``fields.nc`` (vorticity and velocity on a
@@ -72,7 +73,12 @@ def run_swe1d(case: Case, progress: Callable[..., None] | None = None) -> dict[s
 
 def run_sph(case: Case, out_dir: str | Path | None = None,
             progress: Callable[..., None] | None = None) -> dict[str, Any]:
-    """The SPH flume of the scene, measured; files under `out_dir` when given."""
+    """The SPH flume of the scene, measured; files under `out_dir` when given.
+
+    A scene with a ``[reservoir]`` runs the reservoir release instead (:func:`run_sph_reservoir`).
+    """
+    if case.scene.reservoir is not None:
+        return run_sph_reservoir(case, out_dir, progress)
     from sph.flume import flume_from_case, run_flume
     from sph.output import SnapshotWriter
     from sph.simulation import SimulationError
@@ -94,6 +100,65 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     if out_dir is not None:
         _write_sph_files(Path(out_dir), res, out)
     return out
+
+
+def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
+                      progress: Callable[..., None] | None = None) -> dict[str, Any]:
+    """The reservoir release of a ``[reservoir]`` scene (:mod:`sph.reservoir`), measured.
+
+    Returns the summary of :func:`sph.reservoir.run_reservoir` (y1, v1, F1, y2, y2_belanger,
+    x_toe with ``_std``, averaged over the steady part; mass balance; costs) plus ``table``:
+    ``[{t, y1, v1, F1, x_front, y2, y2_belanger}, ...]`` at 5, 10, 15, 20 s. With ``out_dir``
+    also ``series.csv``, ``surfaces.csv``, ``table.csv``, VTU snapshots every
+    ``output_every`` (``particles.pvd``) and the PNGs of :func:`validation.lopez_suite.plot_lopez`.
+    """
+    from sph.output import SnapshotWriter
+    from sph.reservoir import reservoir_from_case, run_reservoir
+    from sph.simulation import SimulationError
+
+    t0 = time.perf_counter()
+    release = reservoir_from_case(case)
+    snaps = SnapshotWriter(out_dir, "particles") if out_dir is not None else None
+    try:
+        res = run_reservoir(release, threads=case.sph.threads, progress=progress,
+                            snapshots=snaps)
+    except SimulationError as exc:
+        raise SolverError(str(exc)) from exc
+    out = {**_common(case), "method": "sph", "model": "reservoir", **res.summary,
+           "table": res.table}
+    out["wall_time_s"] = time.perf_counter() - t0
+    if out_dir is not None:
+        _write_reservoir_files(Path(out_dir), res)
+    return out
+
+
+def _write_reservoir_files(out: Path, res: Any) -> None:
+    from validation.lopez_suite import plot_lopez, suite_data
+
+    out.mkdir(parents=True, exist_ok=True)
+
+    def fmt(v: float) -> str:
+        return f"{v:.6g}" if math.isfinite(v) else ""
+
+    keys = list(res.series)
+    with open(out / "series.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(keys)
+        for row in zip(*(res.series[k] for k in keys), strict=True):
+            w.writerow([fmt(float(v)) for v in row])
+    with open(out / "table.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        cols = ["t", "y1", "v1", "F1", "x_front", "y2", "y2_belanger", "w",
+                "y2_belanger_moving"]
+        w.writerow(cols)
+        for row in res.table:
+            w.writerow([fmt(float(row[c])) for c in cols])
+    with open(out / "surfaces.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x_m"] + [f"eta_t{s['t']:g}_m" for s in res.surfaces])
+        for i, x in enumerate(res.surface_x):
+            w.writerow([fmt(float(x))] + [fmt(float(s["eta"][i])) for s in res.surfaces])
+    plot_lopez(suite_data(res), out)
 
 
 def run_case(case: Case, method: str, out_dir: str | Path | None = None,

@@ -50,6 +50,11 @@ OK_STEPS = 2  # used up max_steps (a chunk ended)
 FAIL_DEPTH = -1  # non-positive depth
 FAIL_NAN = -2  # NaN or inf
 FAIL_DT = -3  # dt collapsed below dt_min
+FAIL_COURANT = -4  # a fixed dt gave a Courant number dt max(|u| + c) / dx above 1
+
+# Relative slack on the Courant limit of 1: the round-off of dt max(|u| + c) / dx (~1e-16) with
+# the adaptive dt at courant = 1, far below any real excess (the stability map's 1.003).
+COURANT_SLACK = 1.0e-12
 
 # LLVM fast-math without the no-NaN/no-inf assumptions: the health check must still see NaN.
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
@@ -458,13 +463,16 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
         Steady when max|dh|/(dt h_scale) and max|dq|/(dt q_scale) are below this [1/s].
     h_scale, q_scale : float
         Scales of h [m] and q [m^2/s] for the steady residual.
-    out : ndarray, shape (6,)
-        Written: t, steps taken in this call, last dt, last residual, bad cell index, max speed.
+    out : ndarray, shape (7,)
+        Written: t, steps taken in this call, last dt, last residual, bad cell index, max speed,
+        Courant number dt max(|u| + c) / dx of the last step taken (of the refused step after
+        FAIL_COURANT; 0 if no step was taken in this call).
 
     Returns
     -------
     int
-        A status code (OK_TIME, OK_STEADY, OK_STEPS, FAIL_DEPTH, FAIL_NAN, FAIL_DT).
+        A status code (OK_TIME, OK_STEADY, OK_STEPS, FAIL_DEPTH, FAIL_NAN, FAIL_DT,
+        FAIL_COURANT: a fixed dt above the Courant limit, checked every step).
     """
     hp, qp, dh, dq, h_old, q_old, sh, u, fp = (work[0], work[1], work[2], work[3], work[4],
                                                work[5], work[6], work[7], work[8])
@@ -476,6 +484,7 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
     residual = np.inf
     dt = 0.0
     smax = 0.0
+    cr_last = 0.0
     status = OK_STEPS
     k = 0
     while k < max_steps:
@@ -498,6 +507,17 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
         if t + dt > t_stop:
             dt = t_stop - t
         dtdx = dt / dx
+        if dtdx * smax > 1.0 + COURANT_SLACK:  # only a fixed dt gets here: explicit, unstable
+            cr_last = dtdx * smax
+            sg = math.sqrt(g)
+            ib = 0
+            for i in range(h.shape[0]):  # the fastest cell, for the message
+                if abs(u[i]) + sg * sh[i] > abs(u[ib]) + sg * sh[ib]:
+                    ib = i
+            out[4] = ib
+            status = FAIL_COURANT
+            break
+        cr_last = dtdx * smax
         forward = (step0 + k) % 2 == 0
         predictor(h, q, z, u, hp, qp, dtdx, g, forward)
         apply_boundary(hp, qp, z, 0, kinds[0], left_par, g)
@@ -533,4 +553,5 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
     out[2] = dt
     out[3] = residual
     out[5] = smax
+    out[6] = cr_last
     return status

@@ -168,7 +168,9 @@ class Numerics:
         "componentwise" (one limiter on (eta, q)), or "none" for plain MacCormack (oscillates
         at jumps).
     dt : float or None
-        Fixed time step [s]; None selects the adaptive one.
+        Fixed time step [s]; None selects the adaptive one. A fixed dt must keep the Courant
+        number dt max(|u| + c) / dx at or below 1: :func:`run` checks it every step and stops
+        with a :class:`~reference.errors.SolverError` (the scheme is explicit).
     steady_tol : float
         Steady-state tolerance on max|dU|/(dt U_scale) over two steps [1/s].
     check_every : int
@@ -340,17 +342,35 @@ def _padded(a: np.ndarray, left: int, right: int) -> np.ndarray:
     return out
 
 
-def _failure(code: int, state: State, x_bad: float, numerics: Numerics) -> SolverError:
+def _failure(code: int, state: State, x_bad: float, numerics: Numerics, courant: float,
+             dt_limit: float) -> SolverError:
+    """The one-line error of a failed run; ``courant`` is the Courant number of the last step
+    (of the refused one for FAIL_COURANT) and ``dt_limit`` = dx / max(|u| + c) then [s]."""
     where = f"at x = {x_bad:.4g} m, t = {state.t:.4g} s"
     scheme = ""
     if numerics.tvd == "none":
         scheme = " (plain MacCormack oscillates at jumps: use the TVD scheme)"
+    if code == k.FAIL_COURANT:
+        # enough digits to show the excess, however small
+        digits = max(3, 1 - math.floor(math.log10(courant - 1.0))) if courant > 1.0 else 3
+        over = (f"{100 * (courant - 1):.2g} % over" if courant < 2.0
+                else f"{courant:.3g} times the limit")
+        return SolverError(
+            f"swe1d: the fixed time step dt = {numerics.dt:.4g} s gives Courant number "
+            f"{courant:.{digits}f} > 1 ({over}) {where} (fastest cell){scheme}; set Numerics.dt "
+            f"below {dt_limit:.4g} s (dx / max(|u| + c) now), or dt = None for the adaptive "
+            "step")
     if code == k.FAIL_DT:
         return SolverError(f"swe1d: time step collapsed below {numerics.dt_min} s {where}; "
                            "the flow is running dry or blowing up: check the boundary depths")
     what = "depth became non-positive" if code == k.FAIL_DEPTH else "solution became NaN/inf"
-    return SolverError(f"swe1d: {what} {where}{scheme}; lower the Courant number "
-                       f"(now {numerics.courant}) or check that the boundaries suit the flow")
+    if numerics.dt is None:
+        lower = f"lower the Courant number (now {numerics.courant:g})"
+    else:  # the adaptive target is unused: quote the step and the Courant number it gave
+        lower = (f"lower the fixed time step (now dt = {numerics.dt:.4g} s, Courant number "
+                 f"{courant:.3g} at the last step)")
+    return SolverError(f"swe1d: {what} {where}{scheme}; {lower} or check that the boundaries "
+                       "suit the flow")
 
 
 def run(state: State, left: Boundary, right: Boundary, t_end: float,
@@ -385,7 +405,8 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
     Raises
     ------
     SolverError
-        If the depth turns non-positive or NaN, or dt collapses; the state at failure is in
+        If the depth turns non-positive or NaN, dt collapses, or a fixed dt gives a Courant
+        number dt max(|u| + c) / dx above 1 (checked every step); the state at failure is in
         the exception's ``state`` attribute.
     """
     numerics = numerics or Numerics()
@@ -401,7 +422,7 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
     z = _padded(state.z, lk, rk)
     man = _padded(state.manning, lk, rk)
     work = np.zeros((15, h.shape[0]))
-    out = np.zeros(6)
+    out = np.zeros(7)
     h_scale = float(np.max(state.h))
     q_scale = max(float(np.max(np.abs(state.q))), abs(lpar[1]), abs(rpar[1]),
                   0.01 * h_scale * math.sqrt(g * h_scale))
@@ -413,6 +434,7 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
     status = k.OK_STEPS
     wall = 0.0
     stopped = False
+    courant = 0.0  # Courant number of the last step, for the failure message
     while True:
         t0 = time.perf_counter()
         status = k.advance(h, q, z, man, kinds, lpar, rpar, work, grid.dx, g, numerics.courant,
@@ -424,6 +446,8 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
         steps += int(out[1])
         if math.isfinite(out[3]):
             residual = float(out[3])
+        if out[6] > 0.0:  # 0: no step in this call (kept from the chunk before)
+            courant = float(out[6])
         if status != k.OK_STEPS:
             break
         if progress is not None and progress((h[NGHOST:-NGHOST], q[NGHOST:-NGHOST]), t, t_end,
@@ -437,7 +461,8 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
         failed = State.__new__(State)
         failed.grid, failed.z, failed.h, failed.q = grid, state.z, h[sl].copy(), q[sl].copy()
         failed.manning, failed.t = state.manning, t
-        err = _failure(status, failed, float(grid.x[ib]), numerics)
+        dt_limit = grid.dx / float(out[5]) if out[5] > 0 else math.inf
+        err = _failure(status, failed, float(grid.x[ib]), numerics, courant, dt_limit)
         err.state = failed  # type: ignore[attr-defined]
         raise err
     final = State(grid, state.z, h[sl].copy(), q[sl].copy(), state.manning, t)

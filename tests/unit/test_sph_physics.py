@@ -68,7 +68,8 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
                      gx: float = GRAV[0], gy: float = GRAV[1], h: float = H,
                      mass: float = MASS, c0: float = C0, eps: float = EPS_XSPH,
                      b: float = B, nu0: float = 0.0, period: float = 0.0,
-                     wall_visc: float = 1.0) -> tuple[dict, dict]:
+                     wall_visc: float = 1.0, wall_delta: float = 1.0,
+                     hydro: tuple[float, float] = (0.0, 0.0)) -> tuple[dict, dict]:
     """All outputs of :func:`sph.physics.interactions` from pair matrices.
 
     Pairs of two BOUNDARY particles are left out, as in the loop (and DualSPHysics): between
@@ -97,8 +98,11 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
 
     # continuity + delta-SPH diffusion, r_ji = -r_ij
     cont = mass * (vx * gwx + vy * gwy)
-    diff = delta * h * c0 * 2.0 * (rho_j - rho_i) * (-(rx * gwx + ry * gwy)) / (r2 + eta2) \
+    # Fourtakas et al. (2019): the hydrostatic rho0 g . (r_j - r_i) / c0^2 taken off
+    dyn = rho_j - rho_i + hydro[0] * rx + hydro[1] * ry
+    diff = delta * h * c0 * 2.0 * dyn * (-(rx * gwx + ry * gwy)) / (r2 + eta2) \
         * (mass / rho_j)
+    diff = np.where(bnd[:, None] | bnd[None, :], wall_delta * diff, diff)  # fluid-wall pairs
     # momentum: pressure and Monaghan viscosity
     p = ref_pressure(rho, RHO0, b)
     pr2 = p / rho**2
@@ -156,7 +160,8 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
                      delta: float, alpha: float = ALPHA, gx: float = GRAV[0],
                      gy: float = GRAV[1], h: float = H, mass: float = MASS,
                      nu0: float = 0.0, period: float = 0.0, fn=None,
-                     wall_visc: float = 1.0) -> dict[str, np.ndarray]:
+                     wall_visc: float = 1.0, wall_delta: float = 1.0,
+                     hydro: tuple[float, float] = (0.0, 0.0)) -> dict[str, np.ndarray]:
     """Outputs of interactions on arrays already sorted by ``ns``; outputs start as NaN so that
     an entry the kernel fails to write shows. pr2 and vol are the reference's (the EOS and
     pressure_terms are tested separately), so both sides see the same inputs."""
@@ -169,7 +174,8 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
     fn(x, y, u, v, rho, pr2, vol, kind, mass, h, kernel, C0, alpha, delta, EPS_XSPH, nu0, period,
        gx, gy,
        ns.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, out["drho"], out["ax"], out["ay"],
-       out["xu"], out["xv"], out["visc_max"], out["power_visc"], wall_visc)
+       out["xu"], out["xv"], out["visc_max"], out["power_visc"], wall_visc, wall_delta,
+       hydro[0], hydro[1])
     return out
 
 
@@ -314,6 +320,70 @@ def test_wall_viscosity_factor_matches_reference(wall_visc: float) -> None:
     assert_matches(got, {k: a[perm] for k, a in ref.items()},
                    {k: a[perm] for k, a in scale.items()})
     assert np.max(np.abs(ref["power_visc"] - full["power_visc"])) > 0.0
+
+
+@pytest.mark.parametrize("wall_delta", [0.0, 0.3])
+def test_wall_density_diffusion_factor_matches_reference(wall_delta: float) -> None:
+    """Density diffusion of fluid-wall pairs scaled by wall_delta (default 1), for the
+    fluid and the wall particles, against the pair-matrix reference; it changes d rho/dt of
+    both kinds near the walls and nothing else."""
+    x0, y0, u0, v0, rho0, kind0 = random_set(120, 12)
+    kernel = KINDS["wendland"]
+    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
+                                  wall_delta=wall_delta)
+    off, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1)
+    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
+    ns = search_for(x, y, H, 1.0)
+    perm = ns.sort(x, y, u, v, rho, kind).copy()
+    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1,
+                           wall_delta=wall_delta)
+    assert_matches(got, {k: a[perm] for k, a in ref.items()},
+                   {k: a[perm] for k, a in scale.items()})
+    changed = np.abs(ref["drho"] - off["drho"]) > 1e-9 * scale["drho"]
+    bnd = kind0 == ph.BOUNDARY
+    assert np.any(changed & bnd) and np.any(changed & ~bnd)
+    assert np.array_equal(ref["ax"], off["ax"])
+
+
+def test_fourtakas_diffusion_matches_reference() -> None:
+    """The Fourtakas et al. (2019) form (hydrostatic part taken off, first order in p/B)
+    against the pair-matrix reference, with both gravity components non-zero."""
+    x0, y0, u0, v0, rho0, kind0 = random_set(120, 13)
+    kernel = KINDS["wendland"]
+    hydro = (RHO0 * GRAV[0] / C0**2, RHO0 * GRAV[1] / C0**2)
+    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
+                                  hydro=hydro)
+    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
+    ns = search_for(x, y, H, 1.0)
+    perm = ns.sort(x, y, u, v, rho, kind).copy()
+    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, hydro=hydro)
+    assert_matches(got, {k: a[perm] for k, a in ref.items()},
+                   {k: a[perm] for k, a in scale.items()})
+
+
+def test_fourtakas_diffusion_vanishes_in_water_at_rest() -> None:
+    """A column at rest with the linear hydrostatic density rho0 (1 + g (H - y) / c0^2): the
+    Fourtakas form gives d rho/dt = 0 everywhere (round-off), the truncated rows at the top
+    and bottom included; Molteni's does not (its truncated rows drift: the reason for the
+    correction)."""
+    x, y = lattice(10, 12)
+    n = x.size
+    depth = 12 * DX
+    g = 9.81
+    rho = RHO0 * (1.0 + g * (depth - y) / C0**2)
+    kind = np.full(n, ph.FLUID, np.int8)
+    u = np.zeros(n)
+    v = np.zeros(n)
+    ns = search_for(x, y, H)
+    ns.sort(x, y, u, v, rho, kind)
+    hydro = (0.0, -RHO0 * g / C0**2)
+    kw = dict(kernel=WENDLAND_C2, delta=0.1, gx=0.0, gy=-g)
+    four = run_interactions(ns, x, y, u, v, rho, kind, hydro=hydro, **kw)
+    molt = run_interactions(ns, x, y, u, v, rho, kind, **kw)
+    _, scale = ref_interactions(x, y, u, v, rho, kind, gx=0.0, gy=-g, kernel=WENDLAND_C2,
+                                delta=0.1)
+    assert np.max(np.abs(four["drho"])) <= RTOL * np.max(scale["drho"])
+    assert np.max(np.abs(molt["drho"])) > 1e3 * RTOL * np.max(scale["drho"])
 
 
 @pytest.mark.parametrize("kernel", KINDS.values(), ids=KINDS.keys())
