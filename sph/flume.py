@@ -601,8 +601,8 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     Raises
     ------
     HydraulicInputError
-        For what the flume does not model yet: the reservoir form, a weir control, repulsive
-        boundaries (see docs/sph.md).
+        For what the flume does not model: a reservoir scene (:mod:`sph.reservoir` runs
+        it), a weir control and repulsive boundaries (not yet; docs/flume.md).
     """
     from dataclasses import replace
 
@@ -610,8 +610,8 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     num = case.sph
     if sc.inflow is None:
         raise HydraulicInputError(
-            f"scene {sc.name!r}: the SPH flume needs an [inflow]; the closed-reservoir form "
-            "([reservoir], Lopez et al. 2010) is not run by the flume yet")
+            f"scene {sc.name!r}: the SPH flume needs an [inflow]; a [reservoir] scene (Lopez "
+            "et al. 2010) runs as a reservoir release: sph.reservoir.reservoir_from_case")
     if sc.control.kind == "weir":
         raise HydraulicInputError(
             f"scene {sc.name!r}: [control] kind = 'weir' is not run by the SPH flume yet; use "
