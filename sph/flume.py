@@ -435,7 +435,7 @@ class FlumeProbe:
         # toe read further upstream, and the loop ran away
         xc, dvol = self.volume_depth(sim)
         loc = jd.locate_jump(xc, dvol, fl.y1_eff, fl.tailwater_depth, persist=self.persist)
-        self.depths.append(dvol.copy())
+        self.depths.append(dvol)  # a new array each sample (volume_depth)
         flow = jd.section_flow(p.x, p.y, p.u, p.kind, sim.s.mass, self.x2, fl.dx, fl.bed_z,
                                rho=p.rho, width=fl.y2_belanger, datum=0.0, h=sim.s.h)
         # y1 midway between the gate and the toe: the stream that reaches the jump (a fixed

@@ -28,8 +28,8 @@ from reference.hydraulics import belanger, jump_length
 from reference.scene import Case
 from validation.run_scene import METHODS, run_case
 
-__all__ = ["QUANTITIES", "REFERENCE", "compare_case", "format_compare", "parse_methods",
-           "reference_values", "write_compare"]
+__all__ = ["QUANTITIES", "REFERENCE", "compare_case", "differences", "format_compare",
+           "parse_methods", "reference_values", "write_compare"]
 
 REFERENCE = "belanger"
 
@@ -115,7 +115,10 @@ def reference_values(case: Case) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _differences(res: dict[str, Any], refs: dict[str, dict[str, Any]]) -> dict[str, Any]:
+def differences(res: dict[str, Any], refs: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """``{quantity: {abs, rel, reference}}`` of one method's answer `res` against `refs`
+    (:func:`reference_values`), for every quantity both have (``rel`` None for a zero
+    reference)."""
     out: dict[str, Any] = {}
     for key, ref in refs.items():
         val = res.get(key)
@@ -174,7 +177,7 @@ def compare_case(case: Case, methods: Sequence[str] = METHODS,
             if cb is not None and hasattr(cb, "close"):
                 cb.close()
     refs = reference_values(case)
-    diffs = {m: _differences(r, refs) for m, r in results.items() if "error" not in r}
+    diffs = {m: differences(r, refs) for m, r in results.items() if "error" not in r}
     return {"scene": case.scene.name, "methods": results, "reference": REFERENCE,
             "reference_values": refs, "differences": diffs}
 

@@ -197,7 +197,7 @@ def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
     """
     from reference.errors import HydraulicInputError, SolverError
     from reference.scene import load_case
-    from validation.compare import REFERENCE, reference_values
+    from validation.compare import REFERENCE, differences, reference_values
     from validation.run_scene import run_case
 
     case = load_case(SPH_DEFAULT_SCENE)
@@ -212,19 +212,7 @@ def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
     else:
         methods["sph"] = {"scene": sph["scene"], "method": "sph", **sph["summary"]}
     refs = reference_values(case)
-    diffs: dict[str, Any] = {}
-    for m, r in methods.items():
-        if "error" in r:
-            continue
-        d = {}
-        for key, ref in refs.items():
-            val = r.get(key)
-            if val is None or ref["value"] is None:
-                continue
-            a = float(val) - float(ref["value"])
-            d[key] = {"abs": a, "rel": a / ref["value"] if ref["value"] != 0 else None,
-                      "reference": ref["source"]}
-        diffs[m] = d
+    diffs = {m: differences(r, refs) for m, r in methods.items() if "error" not in r}
     return {"scene": case.scene.name, "methods": methods, "reference": REFERENCE,
             "reference_values": refs, "differences": diffs,
             "sph_settings": {k: sph.get(k) for k in ("dx", "particles_per_y1", "t_end",

@@ -303,22 +303,31 @@ def test_interactions_match_reference(kernel: int, delta: float, n: int, seed: i
     assert nbr >= 0.9 * n and np.abs(got["power_visc"]).max() > 0.0
 
 
+def check_options_against_reference(seed: int, **options) -> tuple[dict, dict, np.ndarray]:
+    """The compiled loop with the given options (wall_visc, wall_delta, hydro) on a random set
+    against the pair-matrix reference with the same options (delta = 0.1, Wendland); returns
+    the reference's outputs and scales and the kinds, in the set's original order."""
+    x0, y0, u0, v0, rho0, kind0 = random_set(120, seed)
+    kernel = KINDS["wendland"]
+    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
+                                  **options)
+    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
+    ns = search_for(x, y, H, 1.0)
+    perm = ns.sort(x, y, u, v, rho, kind).copy()
+    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, **options)
+    assert_matches(got, {k: a[perm] for k, a in ref.items()},
+                   {k: a[perm] for k, a in scale.items()})
+    return ref, scale, kind0
+
+
 @pytest.mark.parametrize("wall_visc", [0.0, 0.3])
 def test_wall_viscosity_factor_matches_reference(wall_visc: float) -> None:
     """The artificial viscosity of fluid-wall pairs scaled by wall_visc (0: free slip for it),
     against the pair-matrix reference; it changes the fluid accelerations near the walls."""
-    x0, y0, u0, v0, rho0, kind0 = random_set(120, 11)
-    kernel = KINDS["wendland"]
-    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
-                                  wall_visc=wall_visc)
-    full, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1)
-    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
-    ns = search_for(x, y, H, 1.0)
-    perm = ns.sort(x, y, u, v, rho, kind).copy()
-    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1,
-                           wall_visc=wall_visc)
-    assert_matches(got, {k: a[perm] for k, a in ref.items()},
-                   {k: a[perm] for k, a in scale.items()})
+    ref, _, kind0 = check_options_against_reference(11, wall_visc=wall_visc)
+    x0, y0, u0, v0, rho0, _ = random_set(120, 11)
+    full, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=KINDS["wendland"],
+                               delta=0.1)
     assert np.max(np.abs(ref["power_visc"] - full["power_visc"])) > 0.0
 
 
@@ -327,18 +336,10 @@ def test_wall_density_diffusion_factor_matches_reference(wall_delta: float) -> N
     """Density diffusion of fluid-wall pairs scaled by wall_delta (default 1), for the
     fluid and the wall particles, against the pair-matrix reference; it changes d rho/dt of
     both kinds near the walls and nothing else."""
-    x0, y0, u0, v0, rho0, kind0 = random_set(120, 12)
-    kernel = KINDS["wendland"]
-    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
-                                  wall_delta=wall_delta)
-    off, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1)
-    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
-    ns = search_for(x, y, H, 1.0)
-    perm = ns.sort(x, y, u, v, rho, kind).copy()
-    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1,
-                           wall_delta=wall_delta)
-    assert_matches(got, {k: a[perm] for k, a in ref.items()},
-                   {k: a[perm] for k, a in scale.items()})
+    ref, scale, kind0 = check_options_against_reference(12, wall_delta=wall_delta)
+    x0, y0, u0, v0, rho0, _ = random_set(120, 12)
+    off, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=KINDS["wendland"],
+                              delta=0.1)
     changed = np.abs(ref["drho"] - off["drho"]) > 1e-9 * scale["drho"]
     bnd = kind0 == ph.BOUNDARY
     assert np.any(changed & bnd) and np.any(changed & ~bnd)
@@ -348,17 +349,7 @@ def test_wall_density_diffusion_factor_matches_reference(wall_delta: float) -> N
 def test_fourtakas_diffusion_matches_reference() -> None:
     """The Fourtakas et al. (2019) form (hydrostatic part taken off, first order in p/B)
     against the pair-matrix reference, with both gravity components non-zero."""
-    x0, y0, u0, v0, rho0, kind0 = random_set(120, 13)
-    kernel = KINDS["wendland"]
-    hydro = (RHO0 * GRAV[0] / C0**2, RHO0 * GRAV[1] / C0**2)
-    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
-                                  hydro=hydro)
-    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
-    ns = search_for(x, y, H, 1.0)
-    perm = ns.sort(x, y, u, v, rho, kind).copy()
-    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, hydro=hydro)
-    assert_matches(got, {k: a[perm] for k, a in ref.items()},
-                   {k: a[perm] for k, a in scale.items()})
+    check_options_against_reference(13, hydro=(RHO0 * GRAV[0] / C0**2, RHO0 * GRAV[1] / C0**2))
 
 
 def test_fourtakas_diffusion_vanishes_in_water_at_rest() -> None:
