@@ -572,9 +572,18 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float,
     q = flume.q
     y1 = float(out["y1"])  # type: ignore[arg-type]
     if y1 > 0:
-        ref = belanger(y1, q / y1, flume.g)
-        out.update({"v1": q / y1, "F1": ref.F1, "y2_belanger": ref.y2,
-                    "EL_over_E1_belanger": ref.EL_over_E1})
+        v1 = q / y1
+        f1_mean = v1 / math.sqrt(flume.g * y1)
+        out.update({"v1": v1, "F1": f1_mean})
+        if f1_mean > 1.0:
+            ref = belanger(y1, v1, flume.g)
+            out.update({"y2_belanger": ref.y2, "EL_over_E1_belanger": ref.EL_over_E1})
+        else:
+            # the y1 section lies in a drowned jump (the toe crept to the gate: F1 = 8 at 5
+            # per y1, docs/validation.md): no conjugate depth to compare with
+            out.update({"warning": f"the stream read at the y1 section is subcritical "
+                                   f"(F1 = {f1_mean:.2f}): the jump has drowned at the gate; "
+                                   f"no Belanger reference"})
     f1 = series["y1"]
     with np.errstate(invalid="ignore", divide="ignore"):
         froude = q / f1 / np.sqrt(flume.g * f1)

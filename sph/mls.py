@@ -78,7 +78,7 @@ import numpy as np
 from numba import njit, prange
 
 from sph.kernel import kernel_w
-from sph.neighbours import PAIR_BLOCK, cell_coords, stencil_range
+from sph.neighbours import PAIR_BLOCK, cell_coords, stencil_range, stencil_reach
 from sph.physics import FLUID
 
 DET_TOL: float = 0.01  # det A / (A_00 A_11 A_22) below this: Shepard (module docstring)
@@ -97,6 +97,7 @@ def _moments(i: int, x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.nda
     [kg/m^3] (so that eq. 13 reads ``rho_i = beta . M``).
     """
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     inv_h = 1.0 / h
     xi = x[i]
     yi = y[i]
@@ -110,8 +111,8 @@ def _moments(i: int, x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.nda
     m0 = 0.0
     m1 = 0.0
     m2 = 0.0
-    for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-        j0, j1 = stencil_range(cell_start, ccy, cx, ncx, 0, False)  # the row's 3 cells
+    for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+        j0, j1 = stencil_range(cell_start, ccy, cx, ncx, 0, False, reach)  # a whole row
         for j in range(j0, j1):
             rx = xi - x[j]
             ry = yi - y[j]

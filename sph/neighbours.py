@@ -1,12 +1,16 @@
 """Cell-linked-list neighbour search for 2D SPH.
 
-The plane is covered by a uniform grid of square cells of side ``cell`` [m] with ``cell >=
-radius``, the interaction radius (the kernel support, e.g. 2 h). Every step the particles are
-binned by a counting sort (O(N)) and *all* particle arrays are reordered by cell, so the
-particles of cell ``c`` are the contiguous slice ``cell_start[c]:cell_start[c + 1]``. Cells are
-numbered row-major, ``c = cx + ncx * cy``, so nearby particles also lie nearby in memory and
-the pair loops read mostly cached data. Any neighbour of a particle (distance < radius <= cell)
-lies in the 3 x 3 block of cells around its own.
+The plane is covered by a uniform grid of square cells of side ``cell`` [m]; a search of
+interaction radius ``radius`` (the kernel support, e.g. 2 h) visits ``reach =
+ceil(radius / cell)`` cells on each side of a particle's own (:func:`stencil_reach`). Every
+step the particles are binned by a counting sort (O(N)) and *all* particle arrays are
+reordered by cell, so the particles of cell ``c`` are the contiguous slice
+``cell_start[c]:cell_start[c + 1]``. Cells are numbered row-major, ``c = cx + ncx * cy``, so
+nearby particles also lie nearby in memory and the pair loops read mostly cached data. Any
+neighbour of a particle (distance < radius) lies in the (2 reach + 1) x (2 reach + 1) block
+of cells around its own. The solver uses cells of side h for its support 2h (reach 2, 5 x 5
+cells): the candidates cover 25 h^2 instead of the 36 h^2 of 2h cells (reach 1, 3 x 3), for
+a support of 4 pi h^2 = 12.6 h^2.
 
 Three layers: :func:`cell_coords` / :func:`cell_index` (scalars), the loop kernels
 :func:`bin_particles` and :func:`neighbour_counts` over plain arrays writing into preallocated
@@ -20,15 +24,16 @@ does), on arrays sorted by :meth:`NeighbourSearch.sort` *with the positions of t
 (sort again whenever particles have moved)::
 
     r2max = radius * radius
+    reach = stencil_reach(radius, cell)
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):    # blocks of consecutive i
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):   # sorted order
             xi = x[i]
             yi = y[i]
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             acc = 0.0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):     # stencil rows
-                for k in range(stencil_parts(periodic)):            # 1, or 3 if periodic
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):  # stencil rows
+                for k in range(stencil_parts(periodic, reach)):  # 1 (2 reach + 1 if periodic)
+                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
                     for j in range(j0, j1):
                         if j == i:
                             continue
@@ -39,9 +44,9 @@ does), on arrays sorted by :meth:`NeighbourSearch.sort` *with the positions of t
                             acc += ...        # pair term (i, j)
             out[i] = acc                      # i writes only its own outputs
 
-Without periodicity the three cells of a stencil row are consecutive in sorted order, so
+Without periodicity the 2 reach + 1 cells of a stencil row are consecutive in sorted order, so
 :func:`stencil_range` gives one contiguous j-range per row; with a periodic x direction it
-gives the three cells one by one, wrapped, and :func:`nearest_image` folds the separation.
+gives the cells one by one, wrapped, and :func:`nearest_image` folds the separation.
 
 Each i gathers from its neighbours and writes only its own outputs, so the parallel loop has
 no write races (each pair is visited twice, once from each side: twice the arithmetic of a
@@ -61,7 +66,7 @@ removes or flags such particles separately; clamping keeps the search correct fo
 the same or adjacent cells after it), only slower, because they pile up in few cells.
 
 Round-off. Cell indices come from ``floor((x - xmin) / cell)``, which is monotone in x but
-rounds: for ``radius == cell`` a pair closer than the radius by less than about
+rounds: for ``radius == reach * cell`` a pair closer than the radius by less than about
 ``4 eps max(ncx, ncy)`` of it (1e-12 relative for a 1000-cell grid) can be binned two cells
 apart and missed. Compactly supported SPH kernels and their gradients vanish there to
 round-off, so this is harmless; take ``cell`` a little larger than the radius if exact
@@ -73,7 +78,8 @@ spacing dx, radius = cell = 2.6 dx: 20 neighbours among 61 candidates per partic
 :func:`neighbour_counts` 7.3 ms (2.4 ns per candidate), the same as a serial ``@njit`` loop.
 Merging the three cells of a stencil row into one range (they are contiguous in memory)
 made the bare count 5.4 ms, but a density-like sum gained nothing (13.0 vs 13.4 ms): the pair
-arithmetic, not the loop overhead, dominates real kernels, so the plain 3 x 3 loop is kept.
+arithmetic, not the loop overhead, dominates real kernels. (These figures are for cells of 2h;
+the solver's cells of h cut the candidates per particle from 61 to about 42: docs/sph.md.)
 """
 
 from __future__ import annotations
@@ -104,7 +110,8 @@ class CellGrid:
     xmin, ymin : float
         Lower-left corner [m].
     cell : float
-        Cell side [m], > 0; must be >= the interaction radius of the searches on this grid.
+        Cell side [m], > 0. A search of radius r visits ``ceil(r / cell)`` cells to each side
+        of a particle's own (:func:`stencil_reach`).
     ncx, ncy : int
         Number of cells along x and y, >= 1.
     """
@@ -240,7 +247,36 @@ def gather(a: np.ndarray, order: np.ndarray, out: np.ndarray) -> None:
         out[k] = a[order[k]]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy")
+def permute(arrays: tuple[np.ndarray, ...], order: np.ndarray, tmp: np.ndarray) -> None:
+    """Reorder each array of `arrays` in place, ``a[k] <- a[order[k]]`` for k < order.size.
+
+    Parameters
+    ----------
+    arrays : tuple of ndarray, all of one dtype, shape (>= order.size,)
+        Permuted in place; none may overlap another or `tmp`.
+    order : ndarray of int64, shape (n,)
+        The permutation (``NeighbourSearch.order``).
+    tmp : ndarray of the arrays' dtype, shape (>= n,)
+        Scratch.
+
+    Notes
+    -----
+    One call for all arrays of a dtype, both passes parallel: a gather per array followed by
+    a NumPy copy back cost 0.38 ms a step on the dam break at a/80 (2 threads), this 0.12 ms.
+    """
+    n = order.shape[0]
+    # indexed, not `for a in arrays`: with prange inside, Numba 0.6x then writes to copies
+    # (the arrays came back unchanged; tests/unit/test_sph_neighbours.py)
+    for t in range(len(arrays)):
+        a = arrays[t]
+        for k in prange(n):
+            tmp[k] = a[order[k]]
+        for k in prange(n):
+            a[k] = tmp[k]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def bin_particles(x: np.ndarray, y: np.ndarray, xmin: float, ymin: float, cell: float,
                   ncx: int, ncy: int, cell_of: np.ndarray, counts: np.ndarray,
                   cell_start: np.ndarray, order: np.ndarray) -> None:
@@ -266,10 +302,10 @@ def bin_particles(x: np.ndarray, y: np.ndarray, xmin: float, ymin: float, cell: 
     ncell = ncx * ncy
     for c in range(ncell):
         counts[c] = 0
+    for i in prange(n):  # the cells in parallel, the counts (a histogram) serially
+        cell_of[i] = cell_index(x[i], y[i], xmin, ymin, cell, ncx, ncy)
     for i in range(n):
-        c = cell_index(x[i], y[i], xmin, ymin, cell, ncx, ncy)
-        cell_of[i] = c
-        counts[c] += 1
+        counts[cell_of[i]] += 1
     # cell_start[c + 1] first holds the *start* of cell c, serves as its write cursor in the
     # scatter and ends as its end (= start of c + 1): a stable scatter with no cursor array
     cell_start[0] = 0
@@ -297,7 +333,8 @@ def neighbour_counts(x: np.ndarray, y: np.ndarray, radius: float, cell_start: np
     x, y : ndarray of float64, shape (n,)
         Positions [m], *already sorted by cell* with `cell_start` from :func:`bin_particles`.
     radius : float
-        Interaction radius [m], ``0 < radius <= cell`` (checked by the wrapper, not here).
+        Interaction radius [m], ``radius > 0`` (checked by the wrapper, not here); the
+        stencil reaches ``ceil(radius / cell)`` cells to each side.
     cell_start : ndarray of int64, shape (ncx*ncy + 1,)
         Start of each cell's particles in the sorted arrays.
     xmin, ymin, cell, ncx, ncy
@@ -307,14 +344,15 @@ def neighbour_counts(x: np.ndarray, y: np.ndarray, radius: float, cell_start: np
     """
     n = x.shape[0]
     r2max = radius * radius
+    reach = stencil_reach(radius, cell)
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):
             xi = x[i]
             yi = y[i]
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             cnt = 0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                j0, j1 = stencil_range(cell_start, ccy, cx, ncx, 0, False)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                j0, j1 = stencil_range(cell_start, ccy, cx, ncx, 0, False, reach)
                 for j in range(j0, j1):
                     if j == i:
                         continue
@@ -327,25 +365,38 @@ def neighbour_counts(x: np.ndarray, y: np.ndarray, radius: float, cell_start: np
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def stencil_reach(radius: float, cell: float) -> int:
+    """Cells on each side of a particle's own that a search of `radius` [m] visits (>= 1).
+
+    ``ceil(radius / cell)``: every point within `radius` of a particle lies in the
+    ``(2 reach + 1)`` x ``(2 reach + 1)`` block of cells around the particle's cell.
+    """
+    return max(int(math.ceil(radius / cell)), 1)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def stencil_range(cell_start: np.ndarray, ccy: int, cx: int, ncx: int, k: int,
-                  periodic: bool) -> tuple[int, int]:
+                  periodic: bool, reach: int) -> tuple[int, int]:
     """Sorted-index range [j0, j1) of part ``k`` of stencil row ``ccy`` around column ``cx``.
 
-    Without periodicity the three cells of a row are consecutive in sorted order, so part 0 is
-    the whole row (clipped at the grid edge); in a periodic x direction part k = 0, 1, 2 is the
-    single cell cx + k - 1, wrapped. Loop ``for k in range(stencil_parts(periodic))``.
+    Without periodicity the ``2 reach + 1`` cells of a row are consecutive in sorted order,
+    so part 0 is the whole row (clipped at the grid edge); in a periodic x direction part
+    ``k = 0 .. 2 reach`` is the single cell ``cx + k - reach``, wrapped (the grid must have
+    ``ncx >= 2 reach + 1`` so that no cell is visited twice). Loop
+    ``for k in range(stencil_parts(periodic, reach))``.
     """
     row = ncx * ccy
     if not periodic:
-        return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, ncx - 1) + 1]
-    c = row + (cx + k - 1) % ncx
+        return (cell_start[row + max(cx - reach, 0)],
+                cell_start[row + min(cx + reach, ncx - 1) + 1])
+    c = row + (cx + k - reach) % ncx
     return cell_start[c], cell_start[c + 1]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def stencil_parts(periodic: bool) -> int:
-    """Number of j-ranges per stencil row: 1 (whole row) or 3 (periodic, cell by cell)."""
-    return 3 if periodic else 1
+def stencil_parts(periodic: bool, reach: int) -> int:
+    """Number of j-ranges per stencil row: 1 (whole row) or ``2 reach + 1`` (periodic)."""
+    return 2 * reach + 1 if periodic else 1
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -411,6 +462,7 @@ class NeighbourSearch:
         self.counts = np.zeros(grid.ncell, dtype=np.int64)
         self.cell_start = np.zeros(grid.ncell + 1, dtype=np.int64)
         self._scratch: dict[np.dtype, np.ndarray] = {}
+        self._plan: tuple | None = None  # the arrays of the last sort, checked and grouped
 
     def _check_positions(self, x: np.ndarray, y: np.ndarray) -> int:
         for name, a in (("x", x), ("y", y)):
@@ -431,32 +483,17 @@ class NeighbourSearch:
             )
         return n
 
-    def sort(self, x: np.ndarray, y: np.ndarray, *others: np.ndarray) -> np.ndarray:
-        """Bin the particles and reorder x, y and every array in `others` by cell, in place.
+    def _make_plan(self, arrays: tuple[np.ndarray, ...]
+                   ) -> tuple[tuple[np.ndarray, ...], int, list[tuple[tuple[np.ndarray, ...],
+                                                                    np.ndarray]]]:
+        """Validate the arrays of a sort and group them for :func:`permute`.
 
-        Parameters
-        ----------
-        x, y : ndarray of float64, shape (n,)
-            Positions [m], n <= n_max; permuted in place.
-        *others : ndarray, shape (n,)
-            Further particle arrays (any dtype but object: velocity components, density,
-            mass, ids, flags), permuted in place with the same permutation. Arrays must not
-            overlap each other or x, y.
-
-        Returns
-        -------
-        ndarray of int64, shape (n,)
-            The permutation: ``sorted[k] = original[perm[k]]``. A view of ``self.order``,
-            overwritten by the next sort (copy it to keep it).
-
-        Raises
-        ------
-        HydraulicInputError
-            On a NaN or infinite position (naming the first such particle), mismatched shapes,
-            read-only arrays, or n > n_max.
+        Returns (the arrays, n, [(arrays of one dtype and contiguity, scratch), ...]): the
+        step loop sorts the same arrays every step, so this runs once for them (the checks
+        cost 0.14 ms a call, 2.5 % of a dam-break step at a/80).
         """
+        x, y, *others = arrays
         n = self._check_positions(x, y)
-        arrays = (x, y, *others)
         for k, a in enumerate(others):
             if not isinstance(a, np.ndarray) or a.ndim != 1 or a.shape[0] != n:
                 raise HydraulicInputError(
@@ -475,6 +512,50 @@ class NeighbourSearch:
                 )
         if len({id(a) for a in arrays}) != len(arrays):
             raise HydraulicInputError("NeighbourSearch.sort: the same array was passed twice")
+        # one call per (dtype, contiguity): Numba indexes only tuples of one array type
+        by_type: dict[tuple[np.dtype, bool], list[np.ndarray]] = {}
+        for a in arrays:
+            by_type.setdefault((a.dtype, a.flags.c_contiguous), []).append(a)
+        groups = []
+        for (dtype, _), group in by_type.items():
+            buf = self._scratch.get(dtype)
+            if buf is None:
+                buf = self._scratch[dtype] = np.empty(self.n_max, dtype=dtype)
+            groups.append((tuple(group), buf))
+        return arrays, n, groups
+
+    def sort(self, x: np.ndarray, y: np.ndarray, *others: np.ndarray) -> np.ndarray:
+        """Bin the particles and reorder x, y and every array in `others` by cell, in place.
+
+        Parameters
+        ----------
+        x, y : ndarray of float64, shape (n,)
+            Positions [m], n <= n_max; permuted in place.
+        *others : ndarray, shape (n,)
+            Further particle arrays (any dtype but object: velocity components, density,
+            mass, ids, flags), permuted in place with the same permutation. Arrays must not
+            overlap each other or x, y. Shapes, dtypes and flags are checked when the set of
+            arrays differs from the last call's (a step loop passes the same ones every step);
+            the positions are checked for NaN on every call.
+
+        Returns
+        -------
+        ndarray of int64, shape (n,)
+            The permutation: ``sorted[k] = original[perm[k]]``. A view of ``self.order``,
+            overwritten by the next sort (copy it to keep it).
+
+        Raises
+        ------
+        HydraulicInputError
+            On a NaN or infinite position (naming the first such particle), mismatched shapes,
+            read-only arrays, or n > n_max.
+        """
+        arrays = (x, y, *others)
+        plan = self._plan
+        if plan is None or len(plan[0]) != len(arrays) or any(
+                a is not b for a, b in zip(plan[0], arrays, strict=True)):
+            plan = self._plan = self._make_plan(arrays)
+        _, n, groups = plan
         bad = first_nonfinite(x, y)
         if bad >= 0:
             raise HydraulicInputError(
@@ -486,13 +567,8 @@ class NeighbourSearch:
         order = self.order[:n]
         bin_particles(x, y, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.cell_of[:n],
                       self.counts, self.cell_start, order)
-        for a in arrays:
-            buf = self._scratch.get(a.dtype)
-            if buf is None:
-                buf = self._scratch[a.dtype] = np.empty(self.n_max, dtype=a.dtype)
-            tmp = buf[:n]
-            gather(a, order, tmp)  # parallel; np.take ran on one thread (9 % of a step)
-            a[...] = tmp
+        for group, buf in groups:
+            permute(group, order, buf)  # parallel; np.take ran on one thread
         self.n = n
         return order
 
@@ -505,7 +581,8 @@ class NeighbourSearch:
         x, y : ndarray of float64, shape (n,)
             Positions [m] as left by the last :meth:`sort` (same n, not moved since).
         radius : float
-            Interaction radius [m], ``0 < radius <= grid.cell``.
+            Interaction radius [m], ``radius > 0`` (any radius: the stencil reaches
+            ``ceil(radius / cell)`` cells to each side).
         out : ndarray of int64, shape (n,), optional
             Output array (allocated if not given).
 
@@ -517,12 +594,10 @@ class NeighbourSearch:
         n = self._check_positions(x, y)
         g = self.grid
         if not isinstance(radius, int | float | np.floating | np.integer) or not (
-            0.0 < radius <= g.cell
+            0.0 < radius < math.inf
         ):
             raise HydraulicInputError(
-                f"NeighbourSearch: radius = {radius!r} m must satisfy 0 < radius <= cell = "
-                f"{g.cell!r} m (the 3x3 cell stencil finds only neighbours within one cell); "
-                f"build the grid with cell >= radius"
+                f"NeighbourSearch: radius = {radius!r} m must be a finite number > 0"
             )
         if n != self.n:
             raise HydraulicInputError(

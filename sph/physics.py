@@ -18,7 +18,7 @@ Formulation of the source paper (Syamsuri & Bhimadi, eqs. 5-10), per unit depth,
   fluid-wall pairs optionally left out (``wall_delta``)
 
 The pair loop follows :mod:`sph.neighbours`: particles sorted by cell, each particle i
-gathers over the 3x3 cell stencil (one contiguous range of j per stencil row) and writes
+gathers over the cell stencil (one contiguous range of j per stencil row) and writes
 only its own outputs, so ``prange`` over blocks of i has no write races. Boundary particles
 (kind 1, dynamic boundary of Crespo et al. 2007) take part in the sums of their fluid
 neighbours and evolve their density from those, but are not moved; pairs of two boundary
@@ -41,6 +41,7 @@ from sph.neighbours import (
     nearest_image,
     stencil_parts,
     stencil_range,
+    stencil_reach,
 )
 
 FLUID = 0
@@ -85,6 +86,33 @@ def pressure_terms(rho: np.ndarray, p: np.ndarray, mass: float, pr2: np.ndarray,
         vol[i] = mass / rho[i]
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def neighbour_list(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: int,
+                   work: np.ndarray, kind: np.ndarray, skip: int, radius2: float,
+                   cell_start: np.ndarray, ncx: int, ncy: int, period_x: float,
+                   periodic: bool, reach: int) -> int:
+    """Pass 1 of :func:`interactions`: the neighbours j of i into ``nbr[:m]``; returns m.
+
+    Without branches: about half of the candidates of the stencil lie outside the support,
+    and a branch on each mispredicts often. j is kept if ``|r_ij|^2 < radius2``, j != i and
+    bit ``kind[j]`` of the mask `skip` is clear. Positions from the packed rows of pass 2
+    (`work` columns 0 and 1); reading them from the x, y arrays instead measured 4-11 %
+    faster in the loop alone on a spread-out dam-break state but 9 % slower over whole steps
+    of the benchmark (docs/sph.md).
+    """
+    m = 0
+    for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+        for k in range(stencil_parts(periodic, reach)):
+            j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
+            for j in range(j0, j1):
+                rx = nearest_image(xi - work[j, 0], period_x)
+                ry = yi - work[j, 1]
+                nbr[m] = j
+                m += ((rx * rx + ry * ry < radius2) & (j != i)
+                      & (((skip >> kind[j]) & 1) == 0))
+    return m
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
 def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                  rho: np.ndarray, pr2: np.ndarray, vol: np.ndarray, kind: np.ndarray,
@@ -93,7 +121,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                  cell_start: np.ndarray, xmin: float,
                  ymin: float, cell: float, ncx: int, ncy: int, drho: np.ndarray,
                  ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
-                 visc_max: np.ndarray, power_visc: np.ndarray,
+                 visc_max: np.ndarray, power_visc: np.ndarray, work: np.ndarray,
                  wall_visc: float = 1.0, wall_delta: float = 1.0, hydro_x: float = 0.0,
                  hydro_y: float = 0.0) -> None:
     """Rates of change of every particle (arrays sorted by cell).
@@ -126,7 +154,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     gx, gy : float
         Body force per unit mass (gravity, or a driving force) [m/s^2].
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (cell side >= 2h).
+        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        ceil(2h / cell) cells to each side).
     drho, ax, ay : ndarray, shape (n,)
         Written: d rho/dt [kg/m^3/s], acceleration [m/s^2] (zero for boundary particles).
     xu, xv : ndarray, shape (n,)
@@ -135,6 +164,10 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         Written: max_j |h v_ij . r_ij / (r_ij^2 + eta^2)| [m/s], for the viscous dt limit.
     power_visc : ndarray, shape (n,)
         Written: m_i v_i . (viscous acceleration) [W/m], for the energy budget.
+    work : ndarray of float64, shape (>= n, 8)
+        Scratch: each particle's x, y, u, v, rho, p/rho^2, m/rho packed in one row (64 bytes,
+        one cache line), so that a neighbour's state is read from one line rather than from
+        seven arrays (docs/sph.md: the pair loop 9-14 % faster).
     wall_visc : float
         Factor on the artificial viscosity of fluid-wall pairs (1: as between fluid
         particles; 0: a free-slip wall as far as the artificial viscosity goes).
@@ -152,17 +185,28 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     eta2 = 0.01 * h * h
     dcoef = delta * h * c0 * 2.0
     dcoef_wall = dcoef * wall_delta
     periodic = period_x > 0.0
-    # a particle's candidates lie in 9 cells (3 stencil rows of 3): 9 x the fullest cell
+    # a particle's candidates lie in (2 reach + 1)^2 cells: that many times the fullest cell
     # bounds its neighbour list (a serial loop: an array expression would be a parallel region)
     fullest = 0
     for c in range(cell_start.shape[0] - 1):
         fullest = max(fullest, cell_start[c + 1] - cell_start[c])
+    # the neighbours' state row by row (parameter `work`); i's own is read from the arrays
+    for i in prange(n):
+        work[i, 0] = x[i]
+        work[i, 1] = y[i]
+        work[i, 2] = u[i]
+        work[i, 3] = v[i]
+        work[i, 4] = rho[i]
+        work[i, 5] = pr2[i]
+        work[i, 6] = vol[i]
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
-        nbr = np.empty(9 * fullest, np.int64)  # one per work item: no sharing between threads
+        # one per work item: no sharing between threads
+        nbr = np.empty((2 * reach + 1) ** 2 * fullest, np.int64)
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):
             xi = x[i]
             yi = y[i]
@@ -187,18 +231,15 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             # density diffusion of i's pairs: a wall i has fluid neighbours only
             dc_i = dcoef_wall if kind[i] == BOUNDARY else dcoef
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
-            # pass 1: the neighbour list, without branches (about 2/3 of the candidates of the
-            # 3x3 cells lie outside the support: a branch on each mispredicts often)
-            m = 0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for k in range(stencil_parts(periodic)):
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
-                    for j in range(j0, j1):
-                        rx = nearest_image(xi - x[j], period_x)
-                        ry = yi - y[j]
-                        nbr[m] = j
-                        m += ((rx * rx + ry * ry < radius2) & (j != i)
-                              & (((skip >> kind[j]) & 1) == 0))
+            # pass 1: the neighbour list
+            if reach == 2 and not periodic:
+                # the solver's grid (cells of h), with the reach a constant: the inlined
+                # stencil loop compiles tighter (the pair loop -4 to -7 %, docs/sph.md)
+                m = neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                                   cell_start, ncx, ncy, period_x, False, 2)
+            else:
+                m = neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                                   cell_start, ncx, ncy, period_x, periodic, reach)
             # pass 2: the pair terms (rx, ry recomputed: cheaper than storing them)
             d_rho = 0.0
             a_x = 0.0
@@ -210,28 +251,28 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             avy = 0.0
             for t in range(m):
                 j = nbr[t]
-                rx = nearest_image(xi - x[j], period_x)
-                ry = yi - y[j]
+                rx = nearest_image(xi - work[j, 0], period_x)
+                ry = yi - work[j, 1]
                 r2 = rx * rx + ry * ry
                 r = math.sqrt(r2)
                 f = grad_factor(kernel, r, h)  # grad_i W_ij = r_ij f, f <= 0
-                vx = ui - u[j]
-                vy = vi - v[j]
+                vx = ui - work[j, 2]
+                vy = vi - work[j, 3]
                 vdotr = vx * rx + vy * ry
                 d_rho += mass * vdotr * f
                 inv_r2 = 1.0 / (r2 + eta2)
                 # density diffusion (f < 0: a denser neighbour raises rho_i); without a branch
                 # on dc > 0, which cost more (~4 %) than the term: dc = 0 adds exactly 0
                 dc = dcoef_wall if kind[j] == BOUNDARY else dc_i
-                drho_ji = rho[j] - rhoi + hydro_x * rx + hydro_y * ry  # dynamic part
-                d_rho -= dc * drho_ji * r2 * f * inv_r2 * vol[j]
+                drho_ji = work[j, 4] - rhoi + hydro_x * rx + hydro_y * ry  # dynamic part
+                d_rho -= dc * drho_ji * r2 * f * inv_r2 * work[j, 6]
                 mu = h * vdotr * inv_r2
                 vmax = max(vmax, abs(mu))
                 if fluid:
-                    pij = mass * (pri + pr2[j]) * f
+                    pij = mass * (pri + work[j, 5]) * f
                     a_x -= pij * rx
                     a_y -= pij * ry
-                    inv_rhobar = 2.0 / (rhoi + rho[j])
+                    inv_rhobar = 2.0 / (rhoi + work[j, 4])
                     # viscosity on approaching pairs (mu < 0) only; min() instead of a branch
                     # on the sign of v_ij . r_ij, which is random in a still fluid
                     visc = mass * alpha * c0 * min(mu, 0.0) * inv_rhobar * f  # -Pi_ij m f

@@ -61,6 +61,7 @@ from sph.neighbours import (
     nearest_image,
     stencil_parts,
     stencil_range,
+    stencil_reach,
 )
 from sph.physics import FLUID
 
@@ -116,13 +117,15 @@ def repulsive_forces(x: np.ndarray, y: np.ndarray, kind: np.ndarray, bnx: np.nda
         Period [m] of a periodic x direction (0 = none); the grid must then tile
         [xmin, xmin + period_x) exactly with ncx >= 3 cells (as in :mod:`sph.physics`).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (cell side >= 2h).
+        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        ceil(2h / cell) cells to each side).
     ax, ay : ndarray of float64, shape (n,)
         Accelerations [m/s^2]; sum_k n_k R(y) P(x) over REPULSIVE k with |r_a - r_k| < 2h is
         added for every FLUID particle a; other entries are left unchanged.
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     a_coef = A_COEF * c0 * c0 / h
     periodic = period_x > 0.0
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
@@ -134,9 +137,9 @@ def repulsive_forces(x: np.ndarray, y: np.ndarray, kind: np.ndarray, bnx: np.nda
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             f_x = 0.0
             f_y = 0.0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for k in range(stencil_parts(periodic)):
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                for k in range(stencil_parts(periodic, reach)):
+                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
                     for j in range(j0, j1):
                         if kind[j] != REPULSIVE:
                             continue

@@ -33,7 +33,7 @@ from reference.errors import HydraulicInputError
 from sph.integrator import kick, kick_drift, predict, rate_maxima
 from sph.kernel import kernel_kind, particle_mass, smoothing_length
 from sph.mls import mls_filter
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.neighbours import CellGrid, NeighbourSearch, stencil_reach
 from sph.particles import Particles
 from sph.physics import (
     BOUNDARY,
@@ -65,6 +65,10 @@ ENERGY_CHECK_EVERY = 50
 #: A failure within this many steps of the start is put down to the time step first (the CFL
 #: blow-ups of the stability map (CFL 0.6-2.0) fail within 10-250 steps; docs/validation.md).
 EARLY_STEPS = 500
+#: Side of the neighbour-search cells over h. Cells of h (a 5 x 5 stencil for the support 2h)
+#: leave fewer candidates outside the support than cells of 2h (3 x 3): pass 1 of the pair
+#: loop scans ~42 instead of ~61 per particle (docs/sph.md: the pair loop -6 to -8 %).
+CELL_OVER_H = 1.0
 
 
 class SimulationError(RuntimeError):
@@ -300,18 +304,22 @@ class Simulation:
         if domain.periodic and scheme.mls_every:
             raise HydraulicInputError("the MLS density filter does not handle periodic domains "
                                       "yet: set mls_every = 0 there")
+        cell = CELL_OVER_H * h
         if domain.periodic:
-            # cells tile the period exactly (no margin) so the stencil can wrap
-            ncx = int(domain.period_x // (2.0 * h))
-            if ncx < 3:
+            # cells tile the period exactly (no margin) so the stencil can wrap; no cell may
+            # appear twice in a stencil row: at least 2 reach + 1 cells
+            ncx = int(domain.period_x // cell)
+            need = 2 * stencil_reach(2.0 * h, domain.period_x / max(ncx, 1)) + 1
+            if ncx < need:
                 raise HydraulicInputError(f"period_x = {domain.period_x} m must hold at least "
-                                          f"three cells of 2h = {2 * h:.3g} m")
+                                          f"{need} cells of {cell:.3g} m (= 2.5 times the kernel "
+                                          f"support 2h = {2 * h:.3g} m)")
             full = CellGrid.covering(domain.xmin, domain.xmax, domain.ymin - margin,
-                                     domain.ymax + margin, 2.0 * h)
+                                     domain.ymax + margin, cell)
             self.grid = CellGrid(domain.xmin, full.ymin, domain.period_x / ncx, ncx, full.ncy)
         else:
             self.grid = CellGrid.covering(domain.xmin - margin, domain.xmax + margin,
-                                          domain.ymin - margin, domain.ymax + margin, 2.0 * h)
+                                          domain.ymin - margin, domain.ymax + margin, cell)
         self.search = NeighbourSearch(self.grid, particles.n)
         n = particles.n
         self.p_arr = np.zeros(n)
@@ -324,6 +332,7 @@ class Simulation:
         self.xv = np.zeros(n)
         self.visc = np.zeros(n)
         self.power = np.zeros(n)
+        self.work = np.zeros((n, 8))  # the pair loop's packed neighbour state
         self.u_pred = np.zeros(n)  # end-of-step estimates the second force evaluation uses
         self.v_pred = np.zeros(n)
         self.rho_pred = np.zeros(n)
@@ -366,7 +375,7 @@ class Simulation:
                      s.alpha, s.delta, s.eps_xsph, s.nu0, self.domain.period_x,
                      s.gravity[0], s.gravity[1],
                      self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
-                     self.ax, self.ay, self.xu, self.xv, self.visc, self.power,
+                     self.ax, self.ay, self.xu, self.xv, self.visc, self.power, self.work,
                      s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1])
         if self.repulsive:
             repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,

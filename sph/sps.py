@@ -56,6 +56,7 @@ from sph.neighbours import (
     nearest_image,
     stencil_parts,
     stencil_range,
+    stencil_reach,
 )
 from sph.physics import FLUID
 
@@ -89,7 +90,8 @@ def sps_stress(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: 
     period_x : float
         Period [m] of a periodic x direction (0 = none); as in :func:`sph.physics.interactions`.
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (cell side >= 2h).
+        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        ceil(2h / cell) cells to each side).
     txx, txy, tyy : ndarray of float64, shape (n,)
         Written: components of ``tau/rho`` [m^2/s^2] (module docstring); 0 for BOUNDARY.
     nu_t : ndarray of float64, shape (n,)
@@ -97,6 +99,7 @@ def sps_stress(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: 
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     periodic = period_x > 0.0
     lsq = (cs * dx) ** 2
     ksq = (2.0 / 3.0) * ci * dx * dx
@@ -117,9 +120,9 @@ def sps_stress(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: 
             gxy = 0.0  # du/dy
             gyx = 0.0  # dv/dx
             gyy = 0.0  # dv/dy
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for k in range(stencil_parts(periodic)):
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                for k in range(stencil_parts(periodic, reach)):
+                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
                     for j in range(j0, j1):
                         rx = nearest_image(xi - x[j], period_x)
                         ry = yi - y[j]
@@ -167,7 +170,8 @@ def add_sps_acceleration(x: np.ndarray, y: np.ndarray, rho: np.ndarray, kind: np
     period_x : float
         Period [m] of a periodic x direction (0 = none).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (cell side >= 2h).
+        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        ceil(2h / cell) cells to each side).
     txx, txy, tyy : ndarray of float64, shape (n,)
         ``tau/rho`` [m^2/s^2] of every particle (:func:`sps_stress`; 0 for BOUNDARY).
     ax, ay : ndarray of float64, shape (n,)
@@ -175,6 +179,7 @@ def add_sps_acceleration(x: np.ndarray, y: np.ndarray, rho: np.ndarray, kind: np
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     periodic = period_x > 0.0
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):
@@ -189,9 +194,9 @@ def add_sps_acceleration(x: np.ndarray, y: np.ndarray, rho: np.ndarray, kind: np
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             a_x = 0.0
             a_y = 0.0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for k in range(stencil_parts(periodic)):
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                for k in range(stencil_parts(periodic, reach)):
+                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
                     for j in range(j0, j1):
                         rx = nearest_image(xi - x[j], period_x)
                         ry = yi - y[j]

@@ -32,6 +32,7 @@ from sph.neighbours import (
     nearest_image,
     stencil_parts,
     stencil_range,
+    stencil_reach,
 )
 from sph.physics import BOUNDARY, GAMMA, is_water
 
@@ -70,6 +71,7 @@ def extrapolate_wall_pressure(x: np.ndarray, y: np.ndarray, rho: np.ndarray, p: 
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
+    reach = stencil_reach(2.0 * h, cell)
     periodic = period_x > 0.0
     for blk in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         for i in range(blk * PAIR_BLOCK, min(n, (blk + 1) * PAIR_BLOCK)):
@@ -81,9 +83,9 @@ def extrapolate_wall_pressure(x: np.ndarray, y: np.ndarray, rho: np.ndarray, p: 
             sw = 0.0
             spw = 0.0
             sgr = 0.0
-            for ccy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for k in range(stencil_parts(periodic)):
-                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic)
+            for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                for k in range(stencil_parts(periodic, reach)):
+                    j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
                     for j in range(j0, j1):
                         if not is_water(kind[j]):
                             continue

@@ -54,3 +54,26 @@ def lopez2010_table1(data_dir: Path = DATA_DIR) -> Dataset:
     ``y2_sph2_m`` (SPS) [m]; the citation and the notes on the t = 5 s row in ``citation``.
     """
     return load(LOPEZ_TABLE1, data_dir)
+
+
+CORRUGATED_FINDINGS = "corrugated_bed_findings.csv"
+
+
+def corrugated_bed_findings(data_dir: Path = DATA_DIR) -> Dataset:
+    """Published effects of corrugated and rough beds on the jump, relative to a smooth bed.
+
+    One row per study (``study``: ER02, IZ07, IZsec, TOK, MSH, SIM, SHK; the citations in
+    ``citation``). The change columns ``tailwater_or_conjugate_depth_change_pct``,
+    ``jump_length_change_pct`` and ``energy_dissipation_change`` are text as the studies
+    state them ("-20 (conjugate depth)", "about -35", "'appreciably smaller'");
+    ``F1_min``, ``F1_max``, ``n_tests`` are floats (NaN where not given); ``status`` says
+    whether a row is from the study's abstract or a later paper's summary ("secondary").
+    :func:`validation.corrugated_suite.published_ranges` reads the numbers out of the text.
+    """
+    path = data_dir / CORRUGATED_FINDINGS
+    if not path.is_file():
+        from reference.errors import HydraulicInputError
+
+        raise HydraulicInputError(f"corrugated-bed findings not found at {path} (a copy of "
+                                  "../shared/data/corrugated_bed_findings.csv)")
+    return load(CORRUGATED_FINDINGS, data_dir)

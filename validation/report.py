@@ -39,7 +39,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from validation import sph_suite  # noqa: E402
+from validation import accuracy_suite, froude_suite, sph_suite  # noqa: E402
 from validation import stability_suite as stability  # noqa: E402
 from validation import swe1d_suite as suite  # noqa: E402
 from validation.datasets import DATA_DIR  # noqa: E402
@@ -110,7 +110,8 @@ class _SimLog:
 
 def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: float = 1.0,
                 viscosity: str = "artificial", threads: int | None = None,
-                progress: Callable[..., None] | None = None) -> dict[str, Any]:
+                progress: Callable[..., None] | None = None,
+                fields: bool = False) -> dict[str, Any]:
     """The SPH default case: data/scenes/smooth_f4.toml (y1 = 0.1 m, F1 = 4, the tailgate
     holding the toe at 1 m) in the flume of :mod:`sph.flume`, against Belanger.
 
@@ -126,6 +127,10 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
         Numba threads (default: Numba's, NUMBA_NUM_THREADS).
     progress : callable, optional
         progress(t, t_end, n_steps, wall_s) of :meth:`sph.simulation.Simulation.run`.
+    fields : bool
+        Also the vorticity: the high-vorticity area over the window and the final field
+        (``fields``, :class:`validation.corrugated_suite.VorticityProbe`), so that the
+        corrugated-bed suite reuses this run as its smooth bed.
 
     Returns
     -------
@@ -151,8 +156,13 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
             "viscosity": viscosity}
     t0 = time.perf_counter()
     try:
+        probe, kw = None, {}
+        if fields:
+            from validation.corrugated_suite import vorticity_probe
+
+            probe, kw = vorticity_probe(flume, t_end, average)
         res = run_flume(flume, t_end=t_end, average=average, threads=threads,
-                        progress=progress)
+                        progress=progress, **kw)
     except SimulationError as exc:
         return base | {"error": str(exc), "wall_time_s": time.perf_counter() - t0}
     s = dict(res.summary)
@@ -173,7 +183,8 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
     })
     keys = ("t", "y1", "y2", "x_toe", "tailwater", "EL_over_E1")
     return base | {"summary": s, "profile": dict(res.profile),
-                   "series": {k: res.series[k] for k in keys}}
+                   "series": {k: res.series[k] for k in keys}} | (
+        {"fields": probe.result(res.fields)} if probe is not None else {})
 
 
 def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
@@ -240,6 +251,29 @@ def lopez_quick() -> dict[str, float]:
     return {"dx": QUICK_DX, "t_end": 10.0}
 
 
+def corrugated_settings(suite_name: str) -> dict[str, Any]:
+    """The corrugated-bed suite's parameters (:data:`validation.corrugated_suite.SETTINGS`)."""
+    from validation.corrugated_suite import SETTINGS
+
+    return dict(SETTINGS[suite_name])
+
+
+def corrugated_run(params: dict[str, Any], smooth: dict[str, Any], log: bool) -> dict[str, Any]:
+    """The corrugated-bed suite (:func:`validation.corrugated_suite.corrugated_suite`) with
+    ``smooth`` (the ``sph_default`` result) as its smooth bed where the settings match."""
+    from validation.corrugated_suite import corrugated_suite
+
+    return corrugated_suite(**{k: v for k, v in params.items() if k != "needs"}, smooth=smooth,
+                            progress=lambda label: _SimLog(label, log),
+                            log=lambda m: _log(log, "report:   " + m))
+
+
+def _corrugated_html(result: dict[str, Any], charts: dict[str, Path]) -> list[str]:
+    from validation.corrugated_suite import html_section
+
+    return html_section(result, charts)
+
+
 @dataclass(frozen=True)
 class Suite:
     """One suite of the report: its name, its parameters (they key the cache) and how to
@@ -300,10 +334,29 @@ def suite_plan(suite_name: str = "quick", log: bool = False) -> list[Suite]:
         Suite("sph_default", {"scene": SPH_DEFAULT_SCENE.name, **SPH_DEFAULT[suite_name],
                               "viscosity": "artificial"},
               lambda p, _: sph_default(**{k: v for k, v in p.items() if k != "scene"},
-                                       progress=_SimLog("sph_default", log))),
+                                       progress=_SimLog("sph_default", log),
+                                       fields=True)),  # the corrugated suite's smooth bed
         Suite("compare_default", {"scene": SPH_DEFAULT_SCENE.name},
               lambda p, done: compare_default(done["sph_default"]), needs=("sph_default",),
               compiled_1d=True),
+        # suite 1: SPH and 1D over F1 = 2-8; its F1 = 4 point is sph_default's (not rerun)
+        Suite("froude_sph", froude_suite.FROUDE_SUITE[suite_name],
+              lambda p, done: froude_suite.froude_suite(
+                  **{k: v for k, v in p.items() if k != "needs"},
+                  sph_default=done["sph_default"],
+                  progress=lambda label: _SimLog(label, log)),
+              needs=("sph_default",), compiled_1d=True),
+        # suite 4: error against wall time (SPH resolutions, 1D cells, Clawpack if installed)
+        Suite("accuracy_speed", accuracy_suite.ACCURACY_SUITE[suite_name],
+              lambda p, done: accuracy_suite.accuracy_suite(
+                  **{k: v for k, v in p.items() if k != "needs"},
+                  sph_default=done["sph_default"],
+                  progress=lambda label: _SimLog(label, log)),
+              needs=("sph_default",), compiled_1d=True),
+        # suite 3: the four beds; the smooth bed is sph_default's where the settings match
+        Suite("corrugated", corrugated_settings(suite_name),
+              lambda p, done: corrugated_run(p, done["sph_default"], log),
+              needs=("sph_default",)),
         Suite("lopez", lopez_quick() if quick else dict(LOPEZ_FULL),
               lambda p, _: lopez(p["dx"], p["t_end"], log=log)),
     ]
@@ -674,6 +727,9 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
 
     paths += write_compare(data["compare_default"], out)  # compare.json, compare.csv
     paths.append(_write_csv(out / "lopez.csv", lopez_rows(data["lopez"])))
+    for name in ("froude_sph", "accuracy_speed"):  # suites 1 and 4
+        if name in data:
+            paths.append(_write_csv(out / f"{name}.csv", data[name]["rows"]))
     charts = {
         "profile": _plot_profile(data["default_case"], out / "profile.png"),
         "froude": _plot_froude(data["froude_sweep"], out / "froude_sweep.png"),
@@ -703,6 +759,18 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
 
     for p in plot_lopez(data["lopez"], out):
         charts[p.stem] = p
+    if "froude_sph" in data:
+        charts["froude_sph"] = froude_suite.plot_froude_suite(data["froude_sph"],
+                                                              out / "froude_sph.png")
+    if "accuracy_speed" in data:
+        charts["accuracy_speed"] = accuracy_suite.plot_accuracy(data["accuracy_speed"],
+                                                                out / "accuracy_speed.png")
+    if "corrugated" in data:  # suite 3: corrugated.csv, corrugated_claims.csv and 4 charts
+        from validation.corrugated_suite import write_outputs
+
+        more, corrugated_charts = write_outputs(data["corrugated"], out, _write_csv)
+        paths += more
+        charts.update(corrugated_charts)
     if "sph_dambreak" in data:
         charts["dambreak"] = _plot_dambreak(data["sph_dambreak"], out / "sph_dambreak.png")
     paths += list(charts.values())
@@ -970,6 +1038,11 @@ def _write_html(data: dict[str, Any], charts: dict[str, Path], path: Path) -> Pa
         "report.json.</p>",
         *_sph_default_html(data["sph_default"], charts),
         *_compare_html(data["compare_default"]),
+        *(froude_suite.html_section(data["froude_sph"], charts["froude_sph"].name)
+          if "froude_sph" in data else []),
+        *(accuracy_suite.html_section(data["accuracy_speed"], charts["accuracy_speed"].name)
+          if "accuracy_speed" in data else []),
+        *(_corrugated_html(data["corrugated"], charts) if "corrugated" in data else []),
         *_lopez_html(data["lopez"], charts),
         "<h2>1D model and Belanger: default case, y1 = 0.1 m, F1 = 4</h2>",
         _table_html([dc["belanger"], dc["swe1d"]], keys),
@@ -1141,6 +1214,13 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
                   f"{_pct(r['y2_rel_error_sph2'], 0)}, analytic "
                   f"{_pct(r['y2_rel_error_analytic'], 0)}" if r["status"] == "measured"
                   else f"t = {r['t']:g} s: {r['status']}" for r in lrows))
+    for name, mod in (("froude_sph", froude_suite), ("accuracy_speed", accuracy_suite)):
+        if name in data:  # suites 1 and 4
+            add(*mod.headline(data[name]))
+    if "corrugated" in data:  # suite 3
+        from validation.corrugated_suite import markdown_line
+
+        add(*markdown_line(data["corrugated"]))
 
     add("default case (y1 = 0.1 m, F1 = 4)",
         f"1D y2 = {sw['y2']:.5f} m vs Belanger {bel['y2']:.5f} m "

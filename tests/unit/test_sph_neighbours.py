@@ -8,10 +8,10 @@ Cells come from ``floor((x - xmin) / cell)`` clipped to the grid, the formula th
 define, so they too must agree exactly; the geometric containment check allows a few ulp of the
 grid extent for the rounding of that formula (see :func:`test_bin_particles_invariants`).
 
-Round-off caveat (module docstring of :mod:`sph.neighbours`): with ``radius == cell`` a pair
+Round-off caveat (module docstring of :mod:`sph.neighbours`): with ``radius == k cell`` a pair
 closer than the radius by ~1e-15 relative can be binned two cells apart. The random-input
-property test therefore keeps ``radius <= cell (1 - 1e-9)``; ``radius == cell`` is tested on
-lattices, where exact-radius pairs are the point of the test.
+property test therefore keeps ``radius`` away from whole multiples of ``cell`` by 1e-9;
+``radius == cell`` is tested on lattices, where exact-radius pairs are the point of the test.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pathlib import Path
 import numba
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from reference.errors import HydraulicInputError
@@ -73,7 +73,9 @@ def assert_counts_match(x: np.ndarray, y: np.ndarray, radius: float, g: CellGrid
 # --- neighbour counts against brute force ------------------------------------------------------
 
 
-@pytest.mark.parametrize("cell_factor", [1.0, 1.7])
+# cell = radius (reach 1), a wider cell, the solver's cell = radius / 2 (reach 2) and a finer
+# one (reach 4: ceil(1 / 0.3))
+@pytest.mark.parametrize("cell_factor", [1.0, 1.7, 0.5, 0.3])
 def test_counts_uniform(cell_factor: float) -> None:
     rng = np.random.default_rng(1)
     n, radius = 1500, 0.05
@@ -131,10 +133,11 @@ def test_exact_radius_excluded() -> None:
     pts=st.lists(st.tuples(st.floats(-0.6, 1.6), st.floats(-0.6, 1.6)), min_size=1,
                  max_size=150),
     cell=st.floats(0.05, 0.6),
-    frac=st.floats(0.01, 1.0 - 1e-9),
+    frac=st.floats(0.01, 2.5),
 )
 def test_counts_property(pts: list[tuple[float, float]], cell: float, frac: float) -> None:
-    """Arbitrary small sets, partly outside the grid (clamped), any radius <= cell."""
+    """Arbitrary small sets, partly outside the grid (clamped), any radius up to 2.5 cells."""
+    assume(abs(frac - round(frac)) > 1e-9)  # radius = k cell: the round-off caveat above
     xy = np.array(pts, dtype=np.float64)
     g = CellGrid.covering(0.0, 1.0, 0.0, 1.0, cell)
     assert_counts_match(xy[:, 0].copy(), xy[:, 1].copy(), cell * frac, g)
@@ -328,7 +331,7 @@ def test_bad_grid_and_search_sizes() -> None:
         ns.sort(np.zeros(6), np.zeros(6))
 
 
-@pytest.mark.parametrize("radius", [0.1000001, 0.2, 0.0, -0.05, np.nan, np.inf])
+@pytest.mark.parametrize("radius", [0.0, -0.05, np.nan, np.inf])
 def test_bad_radius(radius: float) -> None:
     g = CellGrid.covering(0.0, 1.0, 0.0, 1.0, 0.1)
     ns = NeighbourSearch(g, 10)

@@ -133,3 +133,23 @@ def test_controller_clips_without_windup():
     # once the toe is back on target the tailwater leaves the bound at once (no wound-up
     # integral holding it there)
     assert ctrl.update(10.1, 1.0) < 0.55
+
+
+def test_summarise_drowned_jump_has_no_belanger_reference() -> None:
+    """A y1 section read inside a drowned jump (subcritical: the F1 = 8 flume at 5 per y1
+    ended so) gives a warning and no Belanger figures, not an exception after the run."""
+    from sph.flume import summarise
+
+    fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
+    t = np.linspace(0.0, 2.0, 41)
+    ones = np.ones_like(t)
+    for y1, drowned in ((Y1, False), (0.8 * fl.q ** (2 / 3) / fl.g ** (1 / 3) * 1.3, True)):
+        series = {k: ones * v for k, v in (("t", 1.0), ("y1", y1), ("y2", 0.4),
+                                          ("x_toe", 0.5), ("E1", 0.9), ("E2", 0.5),
+                                          ("EL_over_E1", 0.3), ("tailwater", 0.4),
+                                          ("q2", fl.q), ("x_end", 1.5))}
+        series["t"] = t
+        out = summarise(fl, series, 1.0, 2.0)
+        assert ("y2_belanger" not in out) == drowned
+        assert ("warning" in out) == drowned
+        assert (out["F1"] <= 1.0) == drowned

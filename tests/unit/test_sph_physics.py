@@ -147,10 +147,9 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
 # --- the code under test, called as Simulation._rates calls it --------------------------------
 
 
-def search_for(x: np.ndarray, y: np.ndarray, h: float, cell_factor: float = 1.0
+def search_for(x: np.ndarray, y: np.ndarray, h: float, cell_factor: float = 0.5
                ) -> NeighbourSearch:
-    """A cell list of side cell_factor * 2h (>= 2h) covering the particles."""
-    assert cell_factor >= 1.0
+    """A cell list of side cell_factor * 2h covering the particles (the solver's: 0.5)."""
     g = CellGrid.covering(float(x.min()), float(x.max()), float(y.min()), float(y.max()),
                           cell_factor * 2.0 * h)
     return NeighbourSearch(g, x.shape[0])
@@ -174,7 +173,8 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
     fn(x, y, u, v, rho, pr2, vol, kind, mass, h, kernel, C0, alpha, delta, EPS_XSPH, nu0, period,
        gx, gy,
        ns.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, out["drho"], out["ax"], out["ay"],
-       out["xu"], out["xv"], out["visc_max"], out["power_visc"], wall_visc, wall_delta,
+       out["xu"], out["xv"], out["visc_max"], out["power_visc"], np.full((n, 8), np.nan),
+       wall_visc, wall_delta,
        hydro[0], hydro[1])
     return out
 
@@ -271,8 +271,9 @@ def test_pressure_terms() -> None:
 
 @pytest.mark.parametrize("kernel", KINDS.values(), ids=KINDS.keys())
 @pytest.mark.parametrize("delta", [0.0, 0.1], ids=["nodelta", "delta"])
+# cells of 2h (a 3 x 3 stencil), wider, of h (5 x 5: the solver's) and of 0.6 h (7 x 7)
 @pytest.mark.parametrize(("n", "seed", "cell_factor"), [(30, 11, 1.0), (90, 12, 1.37),
-                                                        (200, 13, 1.0)])
+                                                        (200, 13, 0.5), (200, 14, 0.3)])
 def test_interactions_match_reference(kernel: int, delta: float, n: int, seed: int,
                                       cell_factor: float) -> None:
     """All outputs of every particle to round-off (RTOL of the term magnitudes), fluid and
