@@ -241,13 +241,6 @@ def first_nonfinite(x: np.ndarray, y: np.ndarray) -> int:
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def gather(a: np.ndarray, order: np.ndarray, out: np.ndarray) -> None:
-    """out[k] = a[order[k]] for k < order.size: the reordering of a sort, in parallel."""
-    for k in prange(order.shape[0]):
-        out[k] = a[order[k]]
-
-
-@njit(cache=True, parallel=True, error_model="numpy")
 def permute(arrays: tuple[np.ndarray, ...], order: np.ndarray, tmp: np.ndarray) -> None:
     """Reorder each array of `arrays` in place, ``a[k] <- a[order[k]]`` for k < order.size.
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sph.integrator import kick, kick_drift, predict, rate_maxima
-from sph.neighbours import gather
+from sph.neighbours import permute
 from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
 
 
@@ -56,13 +56,15 @@ def test_predict_and_kick_match_numpy() -> None:
         np.testing.assert_array_equal(got, want)
 
 
-def test_rate_maxima_and_gather() -> None:
+def test_rate_maxima_and_permute() -> None:
     s = _state()
     visc = np.abs(s["xu"])
     a2, vm = rate_maxima(s["ax"], s["ay"], visc)
     assert a2 == np.max(s["ax"] ** 2 + s["ay"] ** 2) and vm == np.max(visc)
+    # the first 300 entries take a[order] (order may point past them); the rest stay put
     order = np.random.default_rng(1).permutation(500)[:300]
-    for a in (s["x"], s["kind"], np.arange(500, dtype=np.int64)):
-        out = np.empty(300, a.dtype)
-        gather(a, order, out)
-        np.testing.assert_array_equal(out, a[order])
+    for group in ((s["x"], s["y"]), (s["kind"],), (np.arange(500, dtype=np.int64),)):
+        want = [np.concatenate([a[order], a[300:]]) for a in group]
+        permute(group, order, np.empty(500, group[0].dtype))
+        for got, ref in zip(group, want, strict=True):
+            np.testing.assert_array_equal(got, ref)
