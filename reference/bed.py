@@ -116,16 +116,26 @@ def validated_real(
     """
     name = f"{where} {key}" if where else key
     unit_s = f" ({unit})" if unit else ""
+    # the allowed range, for the messages that do not state a violated bound
+    bounds = " and ".join(f"{op} {b:g}" for b, op in ((gt, ">"), (ge, ">="), (lt, "<"),
+                                                       (le, "<=")) if b is not None)
+    allowed = f"; allowed: {bounds}" if bounds else ""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise HydraulicInputError(f"{name} = {value!r} must be a real number{unit_s}")
-    v = float(value)
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."  # keep the message one line
+        raise HydraulicInputError(f"{name} = {shown} must be a real number{unit_s}{allowed}")
+    try:
+        v = float(value)
+    except OverflowError:  # a TOML integer beyond the float range (10**400)
+        v = math.inf if value > 0 else -math.inf
     if not math.isfinite(v):
-        raise HydraulicInputError(f"{name} = {_fmt(v)} must be finite{unit_s}")
+        raise HydraulicInputError(f"{name} = {_fmt(v)} must be finite{unit_s}{allowed}")
     checks = ((gt, ">", lambda b: v > b), (ge, ">=", lambda b: v >= b),
               (lt, "<", lambda b: v < b), (le, "<=", lambda b: v <= b))
     for bound, op, ok in checks:
         if bound is not None and not ok(bound):
-            raise HydraulicInputError(f"{name} = {_fmt(v)} must be {op} {bound:g}{unit_s}")
+            both = allowed if " and " in bounds else ""  # a two-sided range: state it whole
+            raise HydraulicInputError(f"{name} = {_fmt(v)} must be {op} {bound:g}{unit_s}{both}")
     return v
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -42,6 +43,8 @@ from reference.hydraulics import (
 
 __all__ = [
     "CONTROL_KINDS",
+    "GATE_CONTRACTION_MIN",
+    "MIN_PARTICLES_PER_WAVELENGTH",
     "SPH_BOUNDARIES",
     "SPH_VISCOSITIES",
     "Case",
@@ -64,6 +67,15 @@ SPH_BOUNDARIES: tuple[str, ...] = ("dynamic", "repulsive")
 DEFAULT_PARTICLES_PER_Y1 = 10.0
 # Bed ends may exceed the channel end by this relative round-off (start + n s, scale-free input).
 _END_TOL = 1e-12
+# Smallest contraction coefficient y1 / opening of the stream under a sluice gate: a
+# sharp-edged vertical gate contracts it to about 0.61 of the opening (Henderson 1966, Open
+# Channel Flow, sec. 6.5: 0.598-0.611), the least of the usual gates; an opening wider than
+# y1 / 0.6 leaves the lip above the stream (the gate does not touch the water).
+GATE_CONTRACTION_MIN = 0.6
+# Particles per corrugation wavelength the SPH spacing must give: a wave sampled by fewer
+# than 3 (crest, flank, trough) is no longer the shape (Nyquist: 2 alias it); the beds_f4
+# sweep at 5 particles per y1 has 3.6 on the triangular bed.
+MIN_PARTICLES_PER_WAVELENGTH = 3.0
 
 
 def _set(obj: Any, name: str, value: Any) -> None:
@@ -91,7 +103,7 @@ def _choice(where: str, key: str, value: Any, choices: tuple[str, ...]) -> str:
 
 def _int(where: str, key: str, value: Any, ge: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise HydraulicInputError(f"{where} {key} = {value!r} must be an integer")
+        raise HydraulicInputError(f"{where} {key} = {value!r} must be an integer >= {ge}")
     if value < ge:
         raise HydraulicInputError(f"{where} {key} = {value} must be an integer >= {ge}")
     return value
@@ -148,11 +160,30 @@ class Inflow:
     def __post_init__(self) -> None:
         _real_fields(self, "[inflow]", (("y1", "m", {"gt": 0.0}), ("v1", "m/s", {"gt": 0.0}),
                                         ("g", "m/s^2", {"gt": 0.0})))
+        # the jump relations square q, v1 and F1: each must stay a finite, non-zero double
+        gy = self.g * self.y1
+        q, f1 = self.y1 * self.v1, (self.v1 / math.sqrt(gy) if 0.0 < gy < math.inf
+                                    else math.inf)
+        if not all(math.isfinite(x) and x > 0.0 for x in (q * q, 8.0 * f1 * f1,
+                                                           self.v1 * self.v1)):
+            raise HydraulicInputError(
+                f"[inflow] y1 = {_g(self.y1)} m and v1 = {_g(self.v1)} m/s overflow or "
+                "underflow double precision in q = y1 v1, v1^2 or F1^2; use depths and "
+                "velocities of real flows (e.g. 1e-3 < y1 < 1e3 m)"
+            )
         if not self.froude > 1.0:
             raise HydraulicInputError(
                 f"[inflow] F1 = v1 / sqrt(g y1) = {_g(self.froude)} must be > 1: a jump needs a "
                 "supercritical inflow; raise v1 or lower y1"
             )
+        try:  # y2, the energies and the loss (cubes of depths) must stay finite too
+            belanger(self.y1, self.v1, self.g)
+        except HydraulicInputError as exc:
+            raise HydraulicInputError(
+                f"[inflow] y1 = {_g(self.y1)} m and v1 = {_g(self.v1)} m/s overflow double "
+                "precision in Belanger's y2, the energies or the loss; use depths and "
+                "velocities of real flows (e.g. 1e-3 < y1 < 1e3 m)"
+            ) from exc
 
     @property
     def froude(self) -> float:
@@ -381,6 +412,12 @@ class Scene:
                     f"[bed] end = {_g(self.bed.end)} m must be <= [channel] length = "
                     f"{_g(length)} m"
                 )
+            if self.inflow is not None and self.bed.amplitude > self.inflow.y1:
+                raise HydraulicInputError(
+                    f"[bed] amplitude = {_g(self.bed.amplitude)} m is deeper than the flow, "
+                    f"[inflow] y1 = {_g(self.inflow.y1)} m: use 0 < amplitude <= y1 "
+                    "(tc_over_y1 <= 1; the corrugated-bed experiments have 0.25-0.5)"
+                )
         self._check_control(length)
 
     def _check_profile(self, length: float) -> None:
@@ -413,6 +450,14 @@ class Scene:
                     f"[gate] opening = {_g(gate.opening)} m is smaller than [inflow] y1 = "
                     f"{_g(self.inflow.y1)} m: the stream under a gate is at most as thick as "
                     "the opening (about 0.61 opening behind a sharp-edged gate)"
+                )
+            widest = self.inflow.y1 / GATE_CONTRACTION_MIN
+            if gate is not None and gate.opening > widest * (1.0 + _END_TOL):
+                raise HydraulicInputError(
+                    f"[gate] opening = {_g(gate.opening)} m is above the water: the stream "
+                    f"under a gate is at least {GATE_CONTRACTION_MIN:g} opening thick, so "
+                    f"[inflow] y1 = {_g(self.inflow.y1)} m needs y1 <= opening <= "
+                    f"{_g(widest)} m"
                 )
         if self.reservoir is not None:
             if gate is None:
@@ -452,6 +497,7 @@ class Scene:
                         "jump forms; raise it (Belanger's y2 is "
                         f"{_g(self.y2_belanger)} m)"
                     )
+        self._check_drowning()
         if c.target_toe is not None:
             lo = self.gate.position if self.gate is not None else 0.0
             if not lo < c.target_toe < length:
@@ -460,6 +506,41 @@ class Scene:
                     f"{'gate' if self.gate is not None else 'inflow section'} (x = {_g(lo)} m) "
                     f"and the channel end (x = {_g(length)} m)"
                 )
+
+    def _check_drowning(self) -> None:
+        """A tailwater that drowns the gate: no free jump forms downstream of it."""
+        c, gate = self.control, self.gate
+        if self.reservoir is not None:
+            # the still water drives the flow: a tailwater or weir as high stops it
+            for key, value in (("depth", c.depth), ("height", c.height)):
+                if value is not None and value >= self.reservoir.depth:
+                    raise HydraulicInputError(
+                        f"[control] {key} = {_g(value)} m must be < [reservoir] depth = "
+                        f"{_g(self.reservoir.depth)} m: the tailwater would drown the gate "
+                        "and no water would flow"
+                    )
+            return
+        if gate is None or self.inflow is None:
+            return  # an open inflow section: a submerged jump there is accepted
+        # The stream leaves the gate at y1; the jump can stand downstream of it only while
+        # the tailwater is at most y1's conjugate depth (Belanger's y2; friction and
+        # corrugations lower the depth needed). Above it, the jump is pushed against the
+        # gate and drowns it (a submerged jump), and the given inflow no longer holds.
+        y2 = self.y2_belanger
+        if c.kind in ("depth", "tailgate") and c.depth is not None and \
+                c.depth > y2 * (1.0 + _END_TOL):
+            raise HydraulicInputError(
+                f"[control] depth = {_g(c.depth)} m drowns the gate: above Belanger's "
+                f"conjugate depth y2 = {_g(y2)} m of the stream under it the jump is pushed "
+                f"against the gate; use {_g(float(critical_depth(self.inflow.q, self.fluid.g)))}"
+                f" m < depth <= {_g(y2)} m"
+            )
+        if c.kind == "weir" and c.height is not None and c.height >= y2:
+            raise HydraulicInputError(
+                f"[control] height = {_g(c.height)} m drowns the gate: the water over the weir "
+                f"stands above its crest, and a crest at or above Belanger's y2 = {_g(y2)} m "
+                f"pushes the jump against the gate; use height < {_g(y2)} m"
+            )
 
     # ----------------------------------------------------------------------------------------
 
@@ -750,12 +831,23 @@ class Case:
                 raise HydraulicInputError(
                     f"[numerics.sph] dx = {_g(dx)} m exceeds the height of the [bed] profile "
                     f"({_g(bed.relief)} m from its lowest to its highest point, z = 0 "
-                    "included): the structure would be less than one particle high"
+                    "included): the structure would be less than one particle high; use dx <= "
+                    f"{_g(bed.relief)} m"
                 )
         elif not bed.is_smooth and dx > bed.amplitude:
             raise HydraulicInputError(
                 f"[numerics.sph] dx = {_g(dx)} m exceeds [bed] amplitude = "
-                f"{_g(bed.amplitude)} m: the corrugations would be less than one particle deep"
+                f"{_g(bed.amplitude)} m: the corrugations would be less than one particle "
+                f"deep; use dx <= {_g(bed.amplitude)} m"
+            )
+        elif not bed.is_smooth and dx * MIN_PARTICLES_PER_WAVELENGTH > bed.wavelength * (
+                1.0 + _END_TOL):
+            raise HydraulicInputError(
+                f"[numerics.sph] dx = {_g(dx)} m is too coarse for [bed] wavelength = "
+                f"{_g(bed.wavelength)} m: use dx <= wavelength / "
+                f"{MIN_PARTICLES_PER_WAVELENGTH:g} = "
+                f"{_g(bed.wavelength / MIN_PARTICLES_PER_WAVELENGTH)} m (at least "
+                f"{MIN_PARTICLES_PER_WAVELENGTH:g} particles per wavelength)"
             )
 
     @property
@@ -902,6 +994,9 @@ def load_case(path: str | Path) -> Case:
         raise HydraulicInputError(f"{source}: cannot read the case file ({exc.strerror})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise HydraulicInputError(f"{source}: not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:  # TOML is UTF-8 text
+        raise HydraulicInputError(f"{source}: not valid TOML: not UTF-8 text (byte "
+                                  f"{exc.start})") from exc
     return case_from_dict(data, source=source, base_dir=Path(path).parent)
 
 
@@ -983,6 +1078,8 @@ def _build(d: dict[str, Any], base_dir: Path) -> Case:
 
     nm = top.sub("numerics")
     sp, sw = nm.sub("sph"), nm.sub("swe1d")
+    if "threads" in sp:  # a given key is an integer (None, "default", is not a TOML value)
+        _int("[numerics.sph]", "threads", sp.raw["threads"], 1)
     sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "threads")
                              else sp.real(k))
                          for k in sp.raw})

@@ -18,15 +18,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from reference.errors import HydraulicInputError
+from sph.checkpoint import advance, restore
 from sph.particles import Particles, box_walls, fluid_block, repulsive_box, repulsive_line
 from sph.physics import FLUID
+from sph.resources import ParticleEstimate, check_memory
 from sph.settle import settle
 from sph.simulation import Callback, Domain, Scheme, Simulation
+
+if TYPE_CHECKING:
+    from sph.checkpoint import Checkpointer
 
 TANK_LENGTH = 5.0  # in units of a
 VISCOSITY_MODELS = ("artificial", "sps")
@@ -129,12 +135,40 @@ class DamBreak:
         unit = math.sqrt(2.0 * self.a / self.g)
         return self.settle_time * unit, self.settle_tau * unit
 
+    def particle_estimate(self) -> ParticleEstimate:
+        """Particles :meth:`build` makes, from the geometry (no arrays): the column's lattice
+        and the tank's walls (``box_walls``: three layers, corners filled; or the repulsive
+        lines at their spacing, the settling gate included)."""
+        a, dx = self.a, self.dx
+        column = float(round(a / dx)) * float(round(2 * a / dx))
+        if self.boundary == "dynamic":
+            layers = 3
+            nx, ny = round(TANK_LENGTH * a / dx), round(TANK_HEIGHT * a / dx)
+            walls = float((nx + 2 * layers) * (ny + layers) - nx * ny)
+        else:
+            # three walls and the gate, each line with both end points
+            walls = ((TANK_LENGTH + 3 * TANK_HEIGHT) * a / (self.scheme().repulsive_spacing * dx)
+                     + 4.0)
+        return ParticleEstimate(area=column, line=walls, dx=dx)
+
+    def check_resources(self, what: str = "SPH dam break") -> None:
+        """Refuse (HydraulicInputError) a dam break whose particles would not fit in memory."""
+        check_memory(self.particle_estimate(), what, lambda d: (
+            f"use --dx >= {d:.2g} m, or a narrower column --a (the tank is {TANK_LENGTH:g} a "
+            f"x {TANK_HEIGHT:g} a; dx <= a/10)"))
+
     def build(self, gate: bool = False) -> tuple[Particles, Scheme, Domain]:
         """Particles (column + tank walls), scheme and domain.
 
         With ``gate`` (repulsive walls only) a repulsive gate at x = a, facing the column, is
         appended as the last particles (ids from n_without_gate on).
+
+        Raises
+        ------
+        HydraulicInputError
+            If the particles would not fit in memory (:meth:`check_resources`).
         """
+        self.check_resources()
         a, dx = self.a, self.dx
         s = self.scheme()
         col = fluid_block(0.0, 0.0, a, 2 * a, dx, s.rho0, s.c0, self.g)
@@ -205,23 +239,59 @@ class DamBreakResult:
                 "front": [list(f) for f in self.front], "energy": self.energy}
 
 
+class DamBreakSampler:
+    """Callback: the surge front and the energy budget at every call (picklable, so it
+    travels in a checkpoint)."""
+
+    def __init__(self) -> None:
+        self.front: list[tuple[float, float]] = []
+        self.energy: list[dict[str, float]] = []
+
+    def __call__(self, sim: Simulation) -> None:
+        self.front.append((sim.t, front_position(sim)))
+        self.energy.append({"t": sim.t, **sim.energies()})
+
+
 def run_dambreak(scene: DamBreak, threads: int | None = None, sample_every: float = 0.01,
-                 progress: Any = None, callbacks: list[Callback] | None = None
-                 ) -> DamBreakResult:
+                 progress: Any = None, callbacks: list[Callback] | None = None,
+                 checkpoint: Checkpointer | None = None, resume: str | Path | None = None,
+                 t_end: float | None = None) -> DamBreakResult:
     """Run the dam break, sampling the front and the energy budget every ``sample_every`` s
-    (after settling the column, with repulsive walls: :meth:`DamBreak.initial_state`)."""
-    particles, scheme, domain, settle_wall = scene.initial_state(threads=threads)
-    front: list[tuple[float, float]] = []
-    energy: list[dict[str, float]] = []
+    (after settling the column, with repulsive walls: :meth:`DamBreak.initial_state`).
 
-    def sample(sim: Simulation) -> None:
-        front.append((sim.t, front_position(sim)))
-        energy.append({"t": sim.t, **sim.energies()})
-
-    sim = Simulation(particles, scheme, domain,
-                     callbacks=[Callback(sample_every, sample), *(callbacks or [])],
-                     threads=threads)
-    stats = sim.run(scene.end_time, progress=progress)
-    return DamBreakResult(scene, particles.n, particles.n_fluid, stats.n_steps, sim.t,
-                          stats.wall_time_s, stats.particle_steps_per_s, sim.threads, front,
-                          energy, settle_wall)
+    Parameters
+    ----------
+    scene : DamBreak
+        The dam break (ignored with `resume`: the checkpoint's scene runs).
+    threads : int, optional
+        Numba threads (with `resume`, default: the checkpoint's).
+    sample_every : float
+        Sampling interval of the front and the energies [s].
+    progress : callable, optional
+        progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`.
+    callbacks : list of Callback, optional
+        More callbacks (e.g. snapshots); with `resume` the checkpoint's are kept instead.
+    checkpoint : Checkpointer, optional
+        Writes checkpoints on its schedules, on SIGINT/SIGTERM and at the end.
+    resume : str or Path, optional
+        A folder holding a dam-break checkpoint: continue that run.
+    t_end : float, optional
+        End time [s] (default: the scene's; with `resume` a later time extends the run).
+    """
+    if resume is not None:
+        got = restore(resume, "dambreak", threads)
+        sim, scene = got.sim, got.state["scene"]
+        sampler, settle_wall = got.state["sampler"], got.state["settle_wall"]
+    else:
+        particles, scheme, domain, settle_wall = scene.initial_state(threads=threads)
+        sampler = DamBreakSampler()
+        sim = Simulation(particles, scheme, domain,
+                         callbacks=[Callback(sample_every, sampler), *(callbacks or [])],
+                         threads=threads)
+    end = scene.end_time if t_end is None else float(t_end)
+    advance(sim, end, progress, checkpoint,
+            {"scene": scene, "sampler": sampler, "settle_wall": settle_wall})
+    stats = sim.stats
+    return DamBreakResult(scene, sim.p.n, sim.p.n_fluid, stats.n_steps, sim.t,
+                          stats.wall_time_s, stats.particle_steps_per_s, sim.threads,
+                          sampler.front, sampler.energy, settle_wall)

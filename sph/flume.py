@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
@@ -39,14 +40,17 @@ from reference.hydraulics import (
 )
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
 from sph import jump_diagnostics as jd
+from sph.checkpoint import advance, restore
 from sph.open_boundary import OpenBoundaries, TailwaterController
 from sph.particles import Particles, hydrostatic_density
 from sph.physics import FLUID, INACTIVE, INFLOW, OUTFLOW
+from sph.resources import ParticleEstimate, bed_extras, check_memory
 from sph.simulation import Callback, Domain, Scheme, Simulation
 from sph.walls import distance_to_polyline, polyline_walls
 
 if TYPE_CHECKING:
     from reference.scene import Case
+    from sph.checkpoint import Checkpointer
 
 BUFFER_COLUMNS = 4  # inflow buffer width in dx (>= 3 covers 2h = 2.6 dx)
 OUTFLOW_COLUMNS = 4  # outflow buffer length in dx
@@ -287,8 +291,44 @@ class Flume:
         s = np.clip((x - sol.x_toe) / lr + s0, 0.0, 1.0)
         return x, y_up + (y_down - y_up) * 0.5 * (1.0 - np.cos(np.pi * s))
 
+    def particle_estimate(self) -> ParticleEstimate:
+        """Particles :meth:`build` will make, estimated from the geometry (no arrays).
+
+        Water: y1 from the gate to the toe, the tailwater from there to the end of the
+        outflow buffer (a step at the toe: the initial surface rises over the roller, so
+        this overestimates), plus the water below the crests of a corrugated bed; the
+        recycling pool (``pool_fraction`` of it, at least 20 inflow rows) and the inflow
+        buffer; the bed's and the gate's ``WALL_LAYERS`` layers. Measured against
+        :meth:`build` for the shipped scenes: docs/scenes.md.
+        """
+        dx, yt, y1 = self.dx, self.tailwater_depth, self.y1_eff
+        toe = min(max(self.toe, 0.0), self.x_end)
+        x0 = -(BUFFER_COLUMNS + 2 * WALL_LAYERS) * dx
+        x1 = self.x_end + 2 * WALL_LAYERS * dx
+        below_crest, extra_wall = bed_extras(self.bed, 0.0, self.x_end)
+        water = (toe * y1 + (self.x_end - toe) * yt + below_crest) / dx / dx
+        pool = max(self.pool_fraction * water, 20.0 * self.rows)
+        top = 2.0 * yt + y1  # the gate plate's top (build)
+        walls = WALL_LAYERS * ((x1 - x0) + extra_wall + (top - y1)) / dx
+        return ParticleEstimate(area=water + pool + BUFFER_COLUMNS * self.rows, line=walls,
+                                dx=dx)
+
+    def check_resources(self, what: str = "SPH flume") -> None:
+        """Refuse (HydraulicInputError) a flume whose particles would not fit in memory."""
+        check_memory(self.particle_estimate(), what, lambda d: (
+            f"use dx >= {d:.2g} m ({self.y1 / d:.3g} particles per y1 or fewer; the flume's "
+            f"length, {self.x_end:.3g} m, follows from the jump, and a toe target nearer the "
+            "gate shortens it)"))
+
     def build(self) -> FlumeSetup:
-        """Particles, scheme, domain and open boundaries of the flume, the jump in place."""
+        """Particles, scheme, domain and open boundaries of the flume, the jump in place.
+
+        Raises
+        ------
+        HydraulicInputError
+            If the particles would not fit in memory (:meth:`check_resources`).
+        """
+        self.check_resources()
         s = self.scheme()
         dx = self.dx
         x0 = -(BUFFER_COLUMNS + 2 * WALL_LAYERS) * dx
@@ -464,7 +504,9 @@ class FlumeProbe:
 def run_flume(flume: Flume, t_end: float | None = None, average: float | None = None,
               threads: int | None = None, progress: Callable[..., None] | None = None,
               snapshots: Callable[[Simulation], None] | None = None,
-              snapshot_every: float | None = None, fields: bool = False) -> FlumeRun:
+              snapshot_every: float | None = None, fields: bool = False,
+              checkpoint: Checkpointer | None = None,
+              resume: str | Path | None = None) -> FlumeRun:
     """Run the flume to t_end [s] and measure the jump, averaged over the last `average` [s].
 
     Parameters
@@ -485,11 +527,22 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     fields : bool
         Also return the vorticity and velocity on a grid of spacing dx at the end
         (:func:`sph.jump_diagnostics.vorticity_grid`).
+    checkpoint : Checkpointer, optional
+        Writes checkpoints on its schedules, on SIGINT/SIGTERM and at the end.
+    resume : str or Path, optional
+        A folder holding a flume checkpoint: continue that run (its flume, t_end, average and
+        snapshot writer; `flume`, `t_end`, `average`, `snapshots` are then ignored; `threads`
+        None keeps the checkpoint's).
 
     Returns
     -------
     FlumeRun
     """
+    if resume is not None:
+        got = restore(resume, "flume", threads)
+        sim, st = got.sim, got.state
+        return _advance_flume(sim, st["flume"], st["setup"], st["probe"], st["t_end"],
+                              st["average"], progress, fields, checkpoint)
     scale = math.sqrt(flume.y1 / flume.g)
     average = 40.0 * scale if average is None else float(average)
     t_end = 60.0 * scale + average if t_end is None else float(t_end)
@@ -514,7 +567,18 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         callbacks.append(Callback(snapshot_every or 10 * sample_every, snapshots))
     sim = Simulation(setup.particles, setup.scheme, setup.domain, callbacks=callbacks,
                      threads=threads, boundaries=[ob])
-    stats = sim.run(t_end, progress=progress)
+    return _advance_flume(sim, flume, setup, probe, t_end, average, progress, fields,
+                          checkpoint)
+
+
+def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: FlumeProbe,
+                   t_end: float, average: float, progress: Callable[..., None] | None,
+                   fields: bool, checkpoint: Checkpointer | None) -> FlumeRun:
+    """Run a built (or restored) flume simulation to t_end and measure it."""
+    ob = setup.open_boundaries
+    advance(sim, t_end, progress, checkpoint, {"flume": flume, "setup": setup, "probe": probe,
+                                               "t_end": t_end, "average": average})
+    stats = sim.stats
     series = {k: np.array([r[k] for r in probe.rows]) for k in probe.rows[0]}
     summary = summarise(flume, series, t_end - average, t_end)
     summary.update(ob.mass_balance(sim))
@@ -641,4 +705,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
         hold_toe=sc.control.kind == "tailgate", alpha=num.alpha, cfl=num.cfl,
         viscosity=num.viscosity, nu=sc.fluid.nu, rho0=sc.fluid.rho, g=sc.fluid.g)
     kw.update(overrides)
-    return Flume(**kw)  # type: ignore[arg-type]
+    flume = Flume(**kw)  # type: ignore[arg-type]
+    # refused here, before a caller creates its output folder (build checks again)
+    flume.check_resources(f"SPH flume of scene {sc.name!r}")
+    return flume

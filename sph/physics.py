@@ -34,7 +34,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sph.kernel import FASTMATH, grad_factor, kernel_w
+from sph.kernel import _ALPHA_WENDLAND, FASTMATH, WENDLAND_C2, grad_factor, kernel_w
 from sph.neighbours import (
     PAIR_BLOCK,
     cell_coords,
@@ -111,6 +111,135 @@ def neighbour_list(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: i
                 m += ((rx * rx + ry * ry < radius2) & (j != i)
                       & (((skip >> kind[j]) & 1) == 0))
     return m
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def gather_neighbours(nbr: np.ndarray, m: int, xi: float, yi: float, ui: float, vi: float,
+                      work: np.ndarray, kind: np.ndarray, period_x: float, dc_i: float,
+                      dc_wall: float, wall_visc: float, buf: np.ndarray) -> None:
+    """The state of i's m neighbours ``nbr[:m]`` relative to i, one contiguous row per
+    quantity of ``buf`` (shape (10, >= m)): rx, ry, vx, vy, rho_j, p_j/rho_j^2, m_j/rho_j,
+    the pair's density-diffusion coefficient and its wall-viscosity factor (row 9 is the
+    pair sums' scratch).
+
+    The indirect loads and the kind-dependent choices happen here, once per pair, so that the
+    pair terms (:func:`wendland_pair_sums`) run over plain arrays with no branch, which LLVM
+    vectorises (docs/sph.md: the pair loop 1.3x faster).
+    """
+    for t in range(m):
+        j = nbr[t]
+        buf[0, t] = nearest_image(xi - work[j, 0], period_x)
+        buf[1, t] = yi - work[j, 1]
+        buf[2, t] = ui - work[j, 2]
+        buf[3, t] = vi - work[j, 3]
+        buf[4, t] = work[j, 4]
+        buf[5, t] = work[j, 5]
+        buf[6, t] = work[j, 6]
+        wall = kind[j] == BOUNDARY
+        buf[7, t] = dc_wall if wall else dc_i
+        buf[8, t] = wall_visc if wall else 1.0
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: float,
+                       mass: float, h: float, c0: float, alpha: float, eps_xsph: float,
+                       nu0: float, eta2: float, hydro_x: float, hydro_y: float
+                       ) -> tuple[float, float, float, float, float, float, float, float]:
+    """The pair sums of :func:`interactions` over the gathered neighbours (Wendland C2).
+
+    The same terms as the general loop, with the kernel written out: inside the support
+    (every listed neighbour, r < 2h) grad_i W = r_ij F, F = -5 alpha_D t^3 / h^4 and
+    W = alpha_D t^4 (2q + 1) / h^2, t = 1 - q/2 (:mod:`sph.kernel`). At r = 0 (two particles
+    at one point) F is its finite limit instead of 0, but every term it enters is multiplied
+    by r_ij or |r_ij|^2 = 0 there, so the sums are the same.
+
+    Returns
+    -------
+    tuple of float
+        d rho/dt, ax, ay (pressure), avx, avy (viscous), XSPH u, v, max |mu|.
+    """
+    inv_h = 1.0 / h
+    fc = -5.0 * _ALPHA_WENDLAND * inv_h ** 4
+    wc = _ALPHA_WENDLAND * inv_h * inv_h
+    d_rho = 0.0
+    a_x = 0.0
+    a_y = 0.0
+    avx = 0.0
+    avy = 0.0
+    x_u = 0.0
+    x_v = 0.0
+    if not fluid:  # a wall or buffer particle: its density rate only
+        for t in range(m):
+            rx = buf[0, t]
+            ry = buf[1, t]
+            r2 = rx * rx + ry * ry
+            tt = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+            f = fc * tt * tt * tt
+            vdotr = buf[2, t] * rx + buf[3, t] * ry
+            inv_r2 = 1.0 / (r2 + eta2)
+            drho_ji = buf[4, t] - rhoi + hydro_x * rx + hydro_y * ry
+            d_rho += mass * vdotr * f - buf[7, t] * drho_ji * r2 * f * inv_r2 * buf[6, t]
+            buf[9, t] = abs(h * vdotr * inv_r2)
+        return d_rho, a_x, a_y, avx, avy, x_u, x_v, _row_max(buf, 9, m)
+    av = mass * alpha * c0
+    lam_c = 2.0 * mass * nu0
+    xc = eps_xsph * wc * mass
+    for t in range(m):
+        rx = buf[0, t]
+        ry = buf[1, t]
+        vx = buf[2, t]
+        vy = buf[3, t]
+        rhoj = buf[4, t]
+        r2 = rx * rx + ry * ry
+        q = math.sqrt(r2) * inv_h
+        tt = 1.0 - 0.5 * q
+        t3 = tt * tt * tt
+        f = fc * t3
+        vdotr = vx * rx + vy * ry
+        inv_r2 = 1.0 / (r2 + eta2)
+        drho_ji = rhoj - rhoi + hydro_x * rx + hydro_y * ry
+        d_rho += mass * vdotr * f - buf[7, t] * drho_ji * r2 * f * inv_r2 * buf[6, t]
+        mu = h * vdotr * inv_r2
+        buf[9, t] = abs(mu)
+        pij = mass * (pri + buf[5, t]) * f
+        a_x -= pij * rx
+        a_y -= pij * ry
+        inv_rhobar = 2.0 / (rhoi + rhoj)
+        visc = av * (mu if mu < 0.0 else 0.0) * inv_rhobar * f * buf[8, t]
+        lam = lam_c * r2 * f * inv_r2 * inv_rhobar  # 0 without laminar viscosity
+        avx += visc * rx + lam * vx
+        avy += visc * ry + lam * vy
+        w = xc * t3 * tt * (2.0 * q + 1.0) * inv_rhobar
+        x_u -= w * vx
+        x_v -= w * vy
+    return d_rho, a_x, a_y, avx, avy, x_u, x_v, _row_max(buf, 9, m)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _row_max(buf: np.ndarray, row: int, m: int) -> float:
+    """max(0, buf[row, :m]) by a select, apart from the pair sums: a max() inside them kept
+    LLVM from vectorising the whole loop (Numba's max handles NaN with a branch)."""
+    out = 0.0
+    for t in range(m):
+        a = buf[row, t]
+        out = a if a > out else out
+    return out
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def store_rates(i: int, fluid: bool, d_rho: float, vmax: float, a_x: float, a_y: float,
+                x_u: float, x_v: float, power: float, drho: np.ndarray, visc_max: np.ndarray,
+                ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
+                power_visc: np.ndarray) -> None:
+    """Write particle i's rates; a particle that is not FLUID is not accelerated (its
+    acceleration, XSPH correction and viscous power are written as zero)."""
+    drho[i] = d_rho
+    visc_max[i] = vmax
+    ax[i] = a_x if fluid else 0.0
+    ay[i] = a_y if fluid else 0.0
+    xu[i] = x_u if fluid else 0.0
+    xv[i] = x_v if fluid else 0.0
+    power_visc[i] = power if fluid else 0.0
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
@@ -207,6 +336,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         # one per work item: no sharing between threads
         nbr = np.empty((2 * reach + 1) ** 2 * fullest, np.int64)
+        buf = np.empty((10, nbr.shape[0]))  # the gathered neighbours (Wendland fast path)
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):
             xi = x[i]
             yi = y[i]
@@ -240,7 +370,18 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             else:
                 m = neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
                                    cell_start, ncx, ncy, period_x, periodic, reach)
-            # pass 2: the pair terms (rx, ry recomputed: cheaper than storing them)
+            if kernel == WENDLAND_C2:
+                # pass 2: gather the neighbours, then the pair sums over plain arrays
+                gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
+                                  dcoef_wall, wall_visc, buf)
+                d_rho, a_x, a_y, avx, avy, x_u, x_v, vmax = wendland_pair_sums(
+                    buf, m, fluid, rhoi, pri, mass, h, c0, alpha, eps_xsph, nu0, eta2,
+                    hydro_x, hydro_y)
+                store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
+                            mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
+                            power_visc)
+                continue
+            # pass 2, any kernel: the pair terms (rx, ry recomputed: cheaper than storing them)
             d_rho = 0.0
             a_x = 0.0
             a_y = 0.0
@@ -287,17 +428,6 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                     w = eps_xsph * kernel_w(kernel, r, h) * mass * inv_rhobar
                     x_u -= w * vx
                     x_v -= w * vy
-            drho[i] = d_rho
-            visc_max[i] = vmax
-            if fluid:
-                ax[i] = a_x + avx + gx
-                ay[i] = a_y + avy + gy
-                xu[i] = x_u
-                xv[i] = x_v
-                power_visc[i] = mass * (ui * avx + vi * avy)
-            else:
-                ax[i] = 0.0
-                ay[i] = 0.0
-                xu[i] = 0.0
-                xv[i] = 0.0
-                power_visc[i] = 0.0
+            store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
+                        mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
+                        power_visc)

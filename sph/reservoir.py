@@ -56,23 +56,26 @@ Where the rule finds no toe (the stream supercritical throughout, :func:`froude_
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from reference.errors import HydraulicInputError
 from reference.hydraulics import belanger, critical_depth
+from sph.checkpoint import advance, restore
 from sph.jump_diagnostics import TOE_PERSIST, free_surface, time_statistics
 from sph.particles import Particles, fluid_block
 from sph.physics import FLUID, INACTIVE
+from sph.resources import ParticleEstimate, check_memory
 from sph.simulation import Callback, Domain, Scheme, Simulation
 from sph.walls import polyline_walls
 
 if TYPE_CHECKING:
     from reference.scene import Case
+    from sph.checkpoint import Checkpointer
 
 WALL_LAYERS = 3  # boundary layers (3 dx >= the support 2h = 2.6 dx)
 VISCOSITY_MODELS = ("artificial", "sps")
@@ -269,8 +272,31 @@ class ReservoirRelease:
                       ymin=-pad, ymax=self.wall_top + 2.0 * self.depth, bottom=-0.5 * self.dx)
 
     # -- building ----------------------------------------------------------------------------
+    def particle_estimate(self) -> ParticleEstimate:
+        """Particles :meth:`build` will make, from the geometry (no arrays): the lattice
+        reservoir (exact) and ``WALL_LAYERS`` layers along the back wall, the bed, the weir
+        face and the gate. Removed water is parked, not appended, so there is no pool."""
+        dx, top = self.dx, self.wall_top
+        outline = top + self.reservoir_length + self.basin_length + self.weir_height
+        corners = 2 * WALL_LAYERS * WALL_LAYERS  # the two wedge fills behind the bed's ends
+        line = WALL_LAYERS * (outline + (top - self.opening)) / dx + corners
+        return ParticleEstimate(area=float(self.n_fluid), line=line, dx=dx)
+
+    def check_resources(self, what: str = "SPH reservoir release") -> None:
+        """Refuse (HydraulicInputError) a release whose particles would not fit in memory."""
+        check_memory(self.particle_estimate(), what, lambda d: (
+            f"use dx >= {d:.2g} m (a divisor of the lengths) or a shorter reservoir "
+            f"({self.reservoir_length:g} m) or basin ({self.basin_length:g} m)"))
+
     def build(self) -> ReservoirSetup:
-        """Particles (water, walls), scheme, domain and the weir outlet."""
+        """Particles (water, walls), scheme, domain and the weir outlet.
+
+        Raises
+        ------
+        HydraulicInputError
+            If the particles would not fit in memory (:meth:`check_resources`).
+        """
+        self.check_resources()
         s = self.scheme()
         dx, top, lr = self.dx, self.wall_top, self.reservoir_length
         water = fluid_block(-lr, 0.0, lr, self.depth, dx, s.rho0, s.c0, self.g)
@@ -637,19 +663,25 @@ class ReservoirResult:
 
 def run_reservoir(release: ReservoirRelease, threads: int | None = None,
                   progress: Callable[..., None] | None = None,
-                  snapshots: Callable[[Simulation], None] | None = None) -> ReservoirResult:
+                  snapshots: Callable[[Simulation], None] | None = None,
+                  checkpoint: Checkpointer | None = None,
+                  resume: str | Path | None = None) -> ReservoirResult:
     """Run the release to ``t_end`` and measure the jump every ``output_every``.
 
     Parameters
     ----------
     release : ReservoirRelease
-        The scene.
+        The scene (ignored with `resume`: the checkpoint's runs).
     threads : int, optional
-        Numba threads.
+        Numba threads (with `resume`, default: the checkpoint's).
     progress : callable, optional
         progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`.
     snapshots : callable, optional
         A callback fn(sim) (e.g. :class:`sph.output.SnapshotWriter`) fired every output.
+    checkpoint : Checkpointer, optional
+        Writes checkpoints on its schedules, on SIGINT/SIGTERM and at the end.
+    resume : str or Path, optional
+        A folder holding a reservoir checkpoint: continue that run.
 
     Returns
     -------
@@ -660,16 +692,21 @@ def run_reservoir(release: ReservoirRelease, threads: int | None = None,
     sph.simulation.SimulationError
         When the run fails its health check.
     """
-    setup = release.build()
-    probe = ReservoirProbe(setup)
-    callbacks = [Callback(release.output_every, probe)]
-    if snapshots is not None:
-        callbacks.append(Callback(release.output_every, snapshots))
-    sim = Simulation(setup.particles, setup.scheme, setup.domain, callbacks=callbacks,
-                     threads=threads, boundaries=[setup.outlet])
-    t0 = time.perf_counter()
-    stats = sim.run(release.t_end, progress=progress)
-    wall = time.perf_counter() - t0
+    if resume is not None:
+        got = restore(resume, "reservoir", threads)
+        sim, release = got.sim, got.state["release"]
+        setup, probe = got.state["setup"], got.state["probe"]
+    else:
+        setup = release.build()
+        probe = ReservoirProbe(setup)
+        callbacks = [Callback(release.output_every, probe)]
+        if snapshots is not None:
+            callbacks.append(Callback(release.output_every, snapshots))
+        sim = Simulation(setup.particles, setup.scheme, setup.domain, callbacks=callbacks,
+                         threads=threads, boundaries=[setup.outlet])
+    advance(sim, release.t_end, progress, checkpoint,
+            {"release": release, "setup": setup, "probe": probe})
+    stats = sim.stats
     series = {k: np.array([row[k] for row in probe.rows]) for k in probe.rows[0]}
     series.update(moving_jump(series, release.g))
     table = table_rows(series)
@@ -680,7 +717,7 @@ def run_reservoir(release: ReservoirRelease, threads: int | None = None,
         "n_boundary": setup.n_walls + setup.n_gate,
         "n_fluid": int(np.count_nonzero(sim.p.kind == FLUID)),
         "n_passed_weir": setup.outlet.n_passed, "n_steps": stats.n_steps,
-        "t_end": release.t_end, "wall_time_s": wall,
+        "t_end": release.t_end, "wall_time_s": stats.wall_time_s,
         "particle_steps_per_s": stats.particle_steps_per_s, "threads": sim.threads,
         "dx": release.dx, "c0": release.c0, "viscosity": release.viscosity,
         "reservoir_length": release.reservoir_length, "depth": release.depth,
@@ -810,4 +847,7 @@ def reservoir_from_case(case: Case, **overrides: Any) -> ReservoirRelease:
     if num.output_every is not None:
         kw["output_every"] = num.output_every
     kw.update(overrides)
-    return ReservoirRelease(**kw)
+    release = ReservoirRelease(**kw)
+    # refused here, before a caller creates its output folder (build checks again)
+    release.check_resources(f"SPH reservoir release of scene {sc.name!r}")
+    return release

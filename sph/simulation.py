@@ -20,11 +20,12 @@ names the CFL factor), and keeps its last state.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numba
 import numpy as np
@@ -48,6 +49,9 @@ from sph.physics import (
 from sph.repulsive import repulsive_forces
 from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress
 from sph.wall_pressure import extrapolate_wall_pressure
+
+if TYPE_CHECKING:
+    from sph.checkpoint import Checkpointer
 
 #: The energy check's tolerance: the mechanical energy of a closed system
 #: (:meth:`Simulation._mechanical_energy`) may rise above its running minimum by this fraction
@@ -349,6 +353,15 @@ class Simulation:
         self._e_min = math.inf  # running minimum of the mechanical energy [J/m] ...
         self._t_e_min = 0.0  # ... and when it was reached [s]
         self._e_scale = math.nan  # energy above the lowest state at the first check [J/m]
+        self._dt0 = math.nan  # the first step's dt [s]: the dt-collapse check's reference
+        #: a :class:`sph.checkpoint.Checkpointer` asked after every step (not pickled with the
+        #: simulation: a resumed run attaches its own)
+        self.checkpointer: Checkpointer | None = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["checkpointer"] = None
+        return state
 
     # -- one force evaluation ---------------------------------------------------------------
     def _sort(self) -> None:
@@ -544,8 +557,11 @@ class Simulation:
             raise HydraulicInputError(f"t_end must be after the current time {self.t} s")
         previous = numba.get_num_threads()
         numba.set_num_threads(self.threads)
+        guard = (self.checkpointer.signals() if self.checkpointer is not None
+                 else contextlib.nullcontext())
         try:
-            return self._run(t_end, progress, check_every)
+            with guard:
+                return self._run(t_end, progress, check_every)
         finally:
             numba.set_num_threads(previous)
 
@@ -559,12 +575,17 @@ class Simulation:
             self._sort()
             self._rates(p.u, p.v, p.rho)
             self._rates_ready = True
-        dt0 = self._dt()
-        if self.check_energy:  # the reference state: the scale and the first minimum
-            self._check_energy(f"at t = {self.t:.4g} s (step {st.n_steps})")
+        if math.isnan(self._dt0):  # a resumed run keeps the reference of its start
+            self._dt0 = self._dt()
+            if self.check_energy:  # the reference state: the scale and the first minimum
+                self._check_energy(f"at t = {self.t:.4g} s (step {st.n_steps})")
+        dt0 = self._dt0
         self._fire_callbacks()
-        last_report = wall0
+        last_report = mark = wall0
         n0 = st.n_steps
+        ck = self.checkpointer
+        if progress is not None:  # where this run starts (a resumed run: at its checkpoint)
+            progress(self.t, t_end, st.n_steps, 0.0)
         while self.t < t_end - 1e-12:
             # land exactly on t_end and on the callbacks' times (outputs at their schedule)
             stop = min([t_end] + [cb.next_t for cb in self.callbacks if cb.next_t > self.t])
@@ -597,11 +618,16 @@ class Simulation:
                 self._check(dt_cfl, dt0, energy)
             self._fire_callbacks()
             now = time.perf_counter()
+            if ck is not None:
+                # the wall time so far goes into the checkpoint's stats
+                st.wall_time_s += now - mark
+                mark = now
+                ck.after_step(self)
             if progress is not None and now - last_report > 0.5:
                 progress(self.t, t_end, st.n_steps, now - wall0)
                 last_report = now
         self._check(dt0, dt0, energy=True)
-        st.wall_time_s += time.perf_counter() - wall0
+        st.wall_time_s += time.perf_counter() - mark
         steps = st.n_steps - n0
         n_active = p.n - int(np.count_nonzero(p.kind == INACTIVE))  # the pool costs nothing
         st.particle_steps_per_s = n_active * steps / max(time.perf_counter() - wall0, 1e-12)

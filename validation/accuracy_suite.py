@@ -25,6 +25,8 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sph.atomic import atomic_savefig
+
 Y1 = 0.1  # the default jump's inflow depth [m]
 F1 = 4.0
 # errors are drawn on log axes: an exact (round-off) answer is drawn at this floor
@@ -309,7 +311,7 @@ def plot_accuracy(result: Mapping[str, Any], path: str | Path) -> Path:
     if notes:
         fig.text(0.01, 0.01, "; ".join(notes), fontsize=6)
     fig.tight_layout(rect=(0, 0.05 if notes else 0, 1, 1))
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

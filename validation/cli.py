@@ -24,12 +24,14 @@ from typing import Any, NoReturn
 
 from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
+from sph.checkpoint import RunInterrupted
 
 EXIT_ERROR = 2
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, not usage + message
+        message = " ".join(message.splitlines())  # an argument may hold a line break
         self.exit(EXIT_ERROR, f"hjump: error: {message} (see '{self.prog} -h')\n")
 
 
@@ -61,8 +63,58 @@ def _finite_json(obj: Any) -> str:
     return json.dumps(obj, allow_nan=False, indent=None)
 
 
+# (subcommand, option) -> (lower bound, bound included, upper bound or None): the allowed
+# range of each number option, checked before anything runs or any folder is made
+_RANGES: dict[tuple[str, str], tuple[float, bool, float | None]] = {
+    ("jump", "y1"): (0.0, False, None), ("jump", "froude"): (1.0, False, None),
+    ("jump", "v1"): (0.0, False, None), ("jump", "tailwater"): (0.0, False, None),
+    ("jump", "manning"): (0.0, True, None), ("jump", "length"): (0.0, False, None),
+    ("jump", "dx"): (0.0, False, None), ("jump", "cells"): (10.0, True, None),
+    ("jump", "courant"): (0.0, False, 1.0), ("jump", "t_max"): (0.0, False, None),
+    # the dam break's a, dx, t_end are checked by sph.dambreak.DamBreak, --threads below
+    ("dambreak", "snapshot_every"): (0.0, False, None), ("sweep", "workers"): (1.0, True, None),
+}
+_UNITS = {"y1": " m", "v1": " m/s", "tailwater": " m", "length": " m", "dx": " m",
+          "t_max": " s", "a": " m", "t_end": " s", "snapshot_every": " s",
+          "manning": " s/m^(1/3)"}
+
+
+def check_ranges(args: argparse.Namespace) -> None:
+    """Refuse a number option outside its range (:data:`_RANGES`), naming it and the range.
+
+    Raises
+    ------
+    HydraulicInputError
+        ``--option = value must be ...`` for NaN, inf or a value out of range.
+    """
+    for dest in ("y1", "froude", "v1", "tailwater", "manning", "length", "dx", "cells",
+                 "courant", "t_max", "a", "t_end", "threads", "snapshot_every", "workers"):
+        value = getattr(args, dest, None)
+        # argparse passes "--a=--" on as a list, not through type=float
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            raise HydraulicInputError(f"--{dest.replace('_', '-')} = {value!r} is not a number")
+    for (command, dest), (lo, inclusive, hi) in _RANGES.items():
+        value = getattr(args, dest, None) if args.command == command else None
+        if value is None:
+            continue
+        ok = math.isfinite(value) and (value >= lo if inclusive else value > lo) and (
+            hi is None or value <= hi)
+        if not ok:
+            rng = f"{'>=' if inclusive else '>'} {lo:g}" + (f" and <= {hi:g}" if hi else "")
+            name = "--froude (F1)" if dest == "froude" else f"--{dest.replace('_', '-')}"
+            why = ": F1 <= 1 is a subcritical inflow, no jump" if dest == "froude" else ""
+            raise HydraulicInputError(f"{name} = {value!r} must be finite and "
+                                      f"{rng}{_UNITS.get(dest, '')}{why}")
+
+
 def _inflow(args: argparse.Namespace) -> tuple[float, float]:
     if args.v1 is not None:
+        f1 = args.v1 / math.sqrt(GRAVITY * args.y1)
+        if not f1 > 1.0:
+            raise HydraulicInputError(
+                f"--v1 = {args.v1!r} m/s with --y1 = {args.y1!r} m gives F1 = {f1:.3g}: the "
+                f"inflow must be supercritical, --v1 > sqrt(g y1) = "
+                f"{math.sqrt(GRAVITY * args.y1):.4g} m/s")
         return args.y1, args.v1
     if not (math.isfinite(args.y1) and args.y1 > 0):
         raise HydraulicInputError(f"y1 must be a positive finite depth in m, got {args.y1}")
@@ -183,16 +235,63 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from reference.scene import load_case
     from validation.run_scene import run_case
 
-    case = load_case(args.scene)
+    case, resume = _resumed_case(args) if args.resume else (None, None)
+    if case is None:
+        if args.scene is None:
+            raise HydraulicInputError("run: give a SCENE file (or --resume DIR)")
+        case = load_case(args.scene)
+    out = args.out if args.out else args.resume
     progress = SimProgress(f"{args.method} {case.scene.name}") if args.method == "sph" else (
         Progress(f"swe1d {case.scene.name}") if args.method == "swe1d" else None)
     try:
-        res = run_case(case, args.method, out_dir=args.out, progress=progress)
+        res = run_case(case, args.method, out_dir=out, progress=progress,
+                       checkpoint=_checkpoint_options(args) if out else None, resume=resume)
     finally:
         if progress is not None:
             progress.close()
     print(_finite_json(res) if args.json else format_table(res))
     return 0
+
+
+def _checkpoint_options(args: argparse.Namespace) -> dict[str, float | None]:
+    """The checkpoint schedule given by --checkpoint-every / --checkpoint-wall: keys every_t
+    and every_wall, present when given, None when 0 (off)."""
+    out: dict[str, float | None] = {}
+    for name, key in (("checkpoint_every", "every_t"), ("checkpoint_wall", "every_wall")):
+        v = getattr(args, name)
+        if v is None:
+            continue
+        if not (math.isfinite(v) and v >= 0):
+            raise HydraulicInputError(f"--{name.replace('_', '-')} = {v!r} must be >= 0 "
+                                      "(s; 0 = off)")
+        out[key] = None if v == 0 else v
+    return out
+
+
+def _resumed_case(args: argparse.Namespace) -> tuple[Any, str]:
+    """The case of the flume/reservoir checkpoint in --resume DIR (checked against SCENE)."""
+    from reference.scene import load_case
+    from sph.checkpoint import CHECKPOINT_FILE, load_checkpoint
+
+    if args.method != "sph":
+        raise HydraulicInputError(f"--resume continues an SPH run; --method is {args.method}")
+    try:
+        got = load_checkpoint(args.resume, "flume")
+    except HydraulicInputError as exc:
+        if "reservoir run" not in str(exc):
+            raise
+        got = load_checkpoint(args.resume, "reservoir")
+    case = got.extra.get("case")
+    if case is None:
+        raise HydraulicInputError(f"--resume {args.resume}: {CHECKPOINT_FILE} holds no scene")
+    if args.scene is not None:
+        given = load_case(args.scene)
+        if given.key() != case.key():
+            raise HydraulicInputError(
+                f"--resume {args.resume}: the checkpoint is of another scene or numerics "
+                f"(key {case.key()}) than {args.scene} (key {given.key()}); drop SCENE to "
+                "resume the checkpoint's own")
+    return case, args.resume
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -218,7 +317,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         write_compare(res, args.out)
     print(_finite_json(res) if args.json else format_compare(res))
     if all_failed(res):  # some failing is an answer (a method refuses a bed); all is an error
-        sys.stderr.write(f"hjump: error: every method failed on {args.scene}\n")
+        args.error_message = f"every method failed on {args.scene}"  # for the manifest
+        sys.stderr.write(f"hjump: error: {args.error_message}\n")
         return EXIT_ERROR
     return 0
 
@@ -265,8 +365,11 @@ class SimProgress(Progress):
     def __call__(self, t: float, t_end: float, steps: int, wall: float) -> None:  # type: ignore[override]
         if not self.enabled:
             return
-        rate = steps / wall if wall > 0 else 0.0
-        eta = wall * (t_end - t) / t if t > 0 else math.inf
+        if not hasattr(self, "first"):  # a resumed run starts at its checkpoint's t and step
+            self.first = (t, steps)
+        t0, n0 = self.first
+        rate = (steps - n0) / wall if wall > 0 else 0.0
+        eta = wall * (t_end - t) / (t - t0) if t > t0 else math.inf
         eta_s = f"{eta:5.0f} s" if math.isfinite(eta) else "    -"
         sys.stderr.write(f"\r{self.label}: t = {t:.3f}/{t_end:.3f} s, {steps} steps "
                          f"({rate:,.0f} steps/s), ETA {eta_s}   ")
@@ -275,32 +378,52 @@ class SimProgress(Progress):
 
 def _cmd_dambreak(args: argparse.Namespace) -> int:
     from sph.dambreak import DamBreak, run_dambreak
-    from sph.output import SnapshotWriter
+    from sph.output import SnapshotWriter, write_failed_state
     from sph.simulation import Callback, SimulationError
     from validation.sph_suite import front_error
 
     if args.threads is not None and args.threads < 1:
         raise HydraulicInputError(f"--threads must be >= 1, got {args.threads}")
     # repulsive walls: the column is settled behind a gate first (sph.dambreak, sph.settle)
-    scene = DamBreak(a=args.a, dx=args.dx if args.dx is not None else args.a / 20,
-                     t_end=args.t_end, viscosity=args.viscosity, boundary=args.boundary)
+    from sph.checkpoint import Checkpointer
+
+    schedule = _checkpoint_options(args)
+    out_dir = args.out if args.out else args.resume
+    scene = None
     callbacks = []
-    if args.out:
-        callbacks.append(Callback(args.snapshot_every, SnapshotWriter(args.out, "dambreak")))
+    if args.resume is None:
+        scene = DamBreak(a=args.a, dx=args.dx if args.dx is not None else args.a / 20,
+                         t_end=args.t_end, viscosity=args.viscosity, boundary=args.boundary)
+        scene.check_resources()  # refused before --out is created (no partial output)
+        if args.out:
+            callbacks.append(Callback(args.snapshot_every,
+                                      SnapshotWriter(args.out, "dambreak")))
+    ck = None
+    if out_dir:  # default schedule: every tenth of the run and every 2 min of wall time
+        ck = Checkpointer(out_dir, "dambreak", every_t=schedule.get("every_t"),
+                          every_wall=schedule.get("every_wall", 120.0),
+                          every_fraction=None if "every_t" in schedule else 0.1)
     progress = SimProgress("sph dambreak")
     try:
-        res = run_dambreak(scene, threads=args.threads, progress=progress, callbacks=callbacks)
+        res = run_dambreak(scene, threads=args.threads, progress=progress, callbacks=callbacks,
+                           checkpoint=ck, resume=args.resume,
+                           t_end=args.t_end if args.resume else None)
     except SimulationError as exc:
-        progress.close()
+        if out_dir and exc.state is not None:
+            raise SolverError(f"{exc}; last state: {write_failed_state(exc, out_dir)}") from exc
         raise SolverError(str(exc)) from exc
-    progress.close()
+    finally:
+        progress.close()
+    scene = res.scene
     out = res.to_dict()
     out["martin_moyce"] = {k: v for k, v in front_error(res.front, scene.a).items()
                            if k in ("mean_relative_error", "max_abs_relative_error", "n_points")}
-    if args.out:
+    if out_dir:
         from pathlib import Path
 
-        Path(args.out, "dambreak.json").write_text(_finite_json(out), encoding="utf-8")
+        from sph.atomic import atomic_write_text
+
+        atomic_write_text(Path(out_dir, "dambreak.json"), _finite_json(out))
     if args.json:
         print(_finite_json(out))
     else:
@@ -315,6 +438,16 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
         else:
             print("  surge front: the run ends before Martin & Moyce's first point (T = 0.41)")
     return 0
+
+
+def _checkpoint_arguments(p: argparse.ArgumentParser, every_default: str) -> None:
+    p.add_argument("--resume", metavar="DIR",
+                   help="continue the killed or stopped run whose checkpoint is in DIR")
+    p.add_argument("--checkpoint-every", type=float, metavar="T",
+                   help=f"checkpoint every T s of simulated time (default {every_default}; "
+                        "0 = off; with --out or --resume)")
+    p.add_argument("--checkpoint-wall", type=float, metavar="S",
+                   help="checkpoint every S s of wall time (default 120; 0 = off)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -351,12 +484,15 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--out", help="folder for VTU snapshots (ParaView: open dambreak.pvd)")
     d.add_argument("--snapshot-every", type=float, default=0.05, help="snapshot interval [s]")
     d.add_argument("--json", action="store_true", help="print one JSON object")
+    _checkpoint_arguments(d, "the run's time, i.e. --t-end / 10")
     d.set_defaults(func=_cmd_dambreak)
     rn = sub.add_parser("run", help="one scene file (TOML) with one method")
-    rn.add_argument("scene", help="scene file, e.g. data/scenes/smooth_f4.toml")
+    rn.add_argument("scene", nargs="?",
+                    help="scene file, e.g. data/scenes/smooth_f4.toml (optional with --resume)")
     rn.add_argument("--method", choices=["belanger", "swe1d", "sph"], default="sph")
     rn.add_argument("--out", help="folder for summary JSON, CSV series, VTU snapshots, fields")
     rn.add_argument("--json", action="store_true", help="print one JSON object")
+    _checkpoint_arguments(rn, "the scene's t_end / 10")
     rn.set_defaults(func=_cmd_run)
     c = sub.add_parser("compare", help="one scene file with several methods, side by side")
     c.add_argument("scene", help="scene file, e.g. data/scenes/smooth_f4.toml")
@@ -389,17 +525,42 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``hjump`` console script; returns the exit status."""
+    """Entry point of the ``hjump`` console script; returns the exit status.
+
+    run, compare, dambreak and report with an output folder also write its manifest.json
+    (:mod:`validation.manifest`), with the exit status, when the command fails too.
+    """
     args = build_parser().parse_args(argv)
+    from validation.manifest import start_manifest
+
+    manifest = start_manifest(args, sys.argv if argv is None else ["hjump", *argv])
+    status = 1  # an exception escaped: Python's own exit status
     try:
+        status = _dispatch(args)
+        return status
+    finally:
+        if manifest is not None:
+            manifest.finish(status, getattr(args, "error_message", None))
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    """Run the subcommand; errors become one line on stderr and an exit status."""
+    try:
+        check_ranges(args)
         if getattr(args, "profile", False) and args.method != "swe1d":
             raise HydraulicInputError("--profile needs --method swe1d")
         return int(args.func(args))
     except (HydraulicInputError, SolverError) as exc:
-        sys.stderr.write(f"hjump: error: {exc}\n")
+        sys.stderr.write(f"hjump: error: {' '.join(str(exc).splitlines())}\n")  # one line
+        args.error_message = " ".join(str(exc).splitlines())  # for the manifest
         return EXIT_ERROR
     except BrokenPipeError:  # output piped into a reader that closed early (e.g. head)
         return 0
+    except RunInterrupted as exc:  # SIGINT/SIGTERM during a run with checkpoints
+        args.error_message = str(exc)  # for the manifest
+        sys.stderr.write(f"\nhjump: {exc}; continue with: hjump {args.command} --resume "
+                         f"{exc.path.parent}\n")
+        return 128 + exc.signum
     except KeyboardInterrupt:
         sys.stderr.write("hjump: interrupted\n")
         return 130

@@ -26,6 +26,7 @@ from typing import Any
 from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import belanger, jump_length
 from reference.scene import Case
+from sph.atomic import atomic_open, atomic_write_text
 from validation.run_scene import METHODS, run_case
 
 __all__ = ["QUANTITIES", "REFERENCE", "compare_case", "differences", "format_compare",
@@ -266,7 +267,7 @@ def write_compare(comparison: dict[str, Any], out_dir: str | Path) -> list[Path]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     jpath, cpath = out / "compare.json", out / "compare.csv"
-    jpath.write_text(json.dumps(comparison, indent=1, allow_nan=False), encoding="utf-8")
+    atomic_write_text(jpath, json.dumps(comparison, indent=1, allow_nan=False))
     cols = ["method"]
     for k in _CSV_KEYS:
         cols += [k, f"{k}_std"]
@@ -275,7 +276,7 @@ def write_compare(comparison: dict[str, Any], out_dir: str | Path) -> list[Path]
     def num(v: Any) -> str:
         return "" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.8g}"
 
-    with open(cpath, "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(cpath, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for m, r in comparison["methods"].items():

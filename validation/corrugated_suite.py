@@ -38,6 +38,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
+from sph.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 
 matplotlib.use("Agg")
@@ -699,7 +700,7 @@ def plot_ratios(result: Mapping[str, Any], path: str | Path) -> Path:
         ax.legend(fontsize=7, loc="best")
     fig.suptitle("Corrugated beds vs the smooth bed (SPH mean, bars: scatter over the window); "
                  "shaded: published range", fontsize=10)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -743,7 +744,7 @@ def plot_energy(result: Mapping[str, Any], path: str | Path) -> Path:
         bx.set_ylabel("E_L/E1")
         bx.set_title("E_L/E1 against F1 by bed (paper's Fig. 6 analogue)", fontsize=10)
         bx.legend(fontsize=7)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -770,7 +771,7 @@ def plot_energy_history(result: Mapping[str, Any], path: str | Path) -> Path:
     axes[1].set_xlabel("t [s]")
     axes[0].set_title("Specific energy E = y + q^2/(2 g y^2) from the crest level "
                       "(paper's Fig. 7 analogue)", fontsize=10)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -804,7 +805,7 @@ def plot_vorticity(result: Mapping[str, Any], path: str | Path) -> Path:
     axes[-1, 0].set_xlabel("x [m] (gate at 0)")
     if im is not None:
         fig.colorbar(im, ax=axes[:, 0].tolist(), label="vorticity [1/s] (clipped)", shrink=0.8)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

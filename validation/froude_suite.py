@@ -23,6 +23,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sph.atomic import atomic_savefig
 from validation.datasets import DATA_DIR
 
 SCENE = DATA_DIR / "scenes" / "smooth_f4.toml"
@@ -426,7 +427,7 @@ def plot_froude_suite(result: Mapping[str, Any], path: str | Path) -> Path:
     a1.set_title("Smooth bed: sequent depth", fontsize=10)
     a2.set_title("Smooth bed: relative energy loss", fontsize=10)
     fig.tight_layout(rect=(0, 0.06 if d["sph_failed"] else 0, 1, 1))
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from reference.scene import load_case
+from sph.atomic import atomic_savefig
 from sph.reservoir import ReservoirResult, reservoir_from_case, run_reservoir
 from validation.datasets import DATA_DIR, lopez2010_table1
 
@@ -168,7 +169,7 @@ def plot_lopez(data: dict[str, Any], out_dir: str | Path) -> list[Path]:
     ax.set_title(f"Lopez et al. (2010) case, dx = {data['summary'].get('dx')} m")
     ax.legend(fontsize=8)
     p = out / "lopez_y2.png"
-    fig.savefig(p, dpi=110)
+    atomic_savefig(fig, p, dpi=110)
     plt.close(fig)
     paths.append(p)
 
@@ -197,7 +198,7 @@ def plot_lopez(data: dict[str, Any], out_dir: str | Path) -> list[Path]:
         axs[-1, 0].set_xlabel("x [m] (gate at 0, weir at "
                               f"{geo['basin_length']:g} m)")
         p = out / "lopez_profiles.png"
-        fig.savefig(p, dpi=110)
+        atomic_savefig(fig, p, dpi=110)
         plt.close(fig)
         paths.append(p)
     return paths

@@ -16,6 +16,8 @@ from typing import Any
 import matplotlib
 import numpy as np
 
+from sph.atomic import atomic_savefig
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -98,6 +100,6 @@ def plot_flume(path: str | Path, profile: Mapping[str, Any], series: Mapping[str
     cx.set_xlabel("t [s]")
     cx.set_ylabel("toe x [m]")
     cx.legend(fontsize=7, loc="lower right")
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path

@@ -23,8 +23,6 @@ import importlib.metadata
 import inspect
 import json
 import math
-import os
-import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -39,6 +37,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from sph.atomic import atomic_open, atomic_savefig, atomic_write_text  # noqa: E402
 from validation import accuracy_suite, froude_suite, sph_suite  # noqa: E402
 from validation import stability_suite as stability  # noqa: E402
 from validation import swe1d_suite as suite  # noqa: E402
@@ -409,9 +408,7 @@ def _read_cache(path: Path, key: str) -> dict[str, Any] | None:
 
 def _write_cache(path: Path, entry: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
-    tmp.write_text(json.dumps(entry, allow_nan=False), encoding="utf-8")
-    tmp.replace(path)  # atomic: a reader never sees half a file
+    atomic_write_text(path, json.dumps(entry, allow_nan=False))  # never half a cache entry
 
 
 def run_suites(suite_name: str = "quick", log: bool = False,
@@ -496,7 +493,7 @@ def _write_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
     keys: list[str] = []
     for r in rows:
         keys += [k for k in r if k not in keys and not isinstance(r[k], dict | list)]
-    with path.open("w", newline="", encoding="utf-8") as f:
+    with atomic_open(path, "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
@@ -517,7 +514,7 @@ def _plot_profile(data: dict[str, Any], path: Path) -> Path:
                  f"Belanger, {sw['wall_time_s']:.2f} s", fontsize=10)
     ax.legend(fontsize=8, loc="center right")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -540,7 +537,7 @@ def _plot_froude(rows: list[dict[str, Any]], path: Path) -> Path:
     a2.set_ylabel("|toe drift| [cells]")
     a2.set_title("cost vs jump stationarity", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -570,7 +567,7 @@ def _plot_stoker(tvd: list[dict[str, Any]], plain: list[dict[str, Any]], path: P
     for ax in (a1, a2):  # minor-tick labels on the log x axes overlap
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -589,7 +586,7 @@ def _plot_gharangik(gc: dict[str, Any], path: Path) -> Path:
     ax.set_title("Gharangik & Chaudhry (1991) Test 4", fontsize=10)
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -613,7 +610,7 @@ def _plot_courant(rows: list[dict[str, Any]], path: Path) -> Path:
     fig.suptitle("Holding a steady jump: where the scheme fails (label: undershoot below y1)",
                  fontsize=10, y=0.02, va="bottom")
     fig.tight_layout(rect=(0, 0.06, 1, 0.9))
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -632,7 +629,7 @@ def _plot_dambreak(rows: list[dict[str, Any]], path: Path) -> Path:
     ax.set_title("Dam break: surge front", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -662,30 +659,12 @@ def environment() -> dict[str, Any]:
         cpus_usable, numba_threads}`` (processor: /proc/cpuinfo's model name where there is
         one).
     """
-    versions = {"python": platform.python_version(), "hjump": package_version()}
-    for name in ("numpy", "numba", "scipy", "matplotlib", "meshio", "dask"):
-        try:
-            versions[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            versions[name] = "not installed"
-    cpu = None
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in fh
-                        if ln.lower().startswith("model name")), None)
-    except OSError:
-        pass
-    try:
-        usable: int | None = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on every platform
-        usable = None
     from numba import config as numba_config
 
-    return {"versions": versions,
-            "machine": {"platform": platform.platform(), "machine": platform.machine(),
-                        "processor": cpu or platform.processor() or "unknown",
-                        "cpu_count": os.cpu_count(), "cpus_usable": usable,
-                        "numba_threads": int(numba_config.NUMBA_NUM_THREADS)}}
+    from validation.manifest import machine_info, software_versions
+
+    return {"versions": software_versions(),
+            "machine": machine_info() | {"numba_threads": int(numba_config.NUMBA_NUM_THREADS)}}
 
 
 def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = False,
@@ -715,7 +694,7 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
     data["total_wall_time_s"] = time.perf_counter() - t0
     data["environment"] = environment() | {"source_hash": data["source_hash"]}
     paths = [out / "report.json"]
-    paths[0].write_text(json.dumps(data, allow_nan=False, indent=1), encoding="utf-8")
+    atomic_write_text(paths[0], json.dumps(data, allow_nan=False, indent=1))
     for name in ("froude_sweep", "stoker", "stoker_plain_maccormack", "bump_shock",
                  "courant_map"):
         paths.append(_write_csv(out / f"{name}.csv", data[name]))
@@ -1103,7 +1082,7 @@ def _write_html(data: dict[str, Any], charts: dict[str, Path], path: Path) -> Pa
     parts += _runs_html(data)
     parts += _footer_html(data["environment"])
     parts.append("</body></html>")
-    path.write_text("\n".join(parts), encoding="utf-8")
+    atomic_write_text(path, "\n".join(parts))
     return path
 
 
@@ -1283,5 +1262,5 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
     lines += ["", "Software: " + ", ".join(f"{k} {v}" for k, v in env["versions"].items())
               + f". Machine: {mach['platform']}, {mach['processor']}, os.cpu_count() = "
               f"{mach['cpu_count']}, Numba threads {mach['numba_threads']}."]
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    atomic_write_text(path, "\n".join(lines) + "\n")
     return path

@@ -24,6 +24,7 @@ import numpy as np
 from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import belanger
 from reference.scene import Case
+from sph.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
 
 METHODS = ("belanger", "swe1d", "sph")
 
@@ -71,14 +72,46 @@ def run_swe1d(case: Case, progress: Callable[..., None] | None = None) -> dict[s
     return out
 
 
+def _checkpointer(case: Case, kind: str, out_dir: str | Path | None,
+                  schedule: dict[str, float | None] | None) -> Any:
+    """A :class:`sph.checkpoint.Checkpointer` in `out_dir` on `schedule` (keys every_t,
+    every_wall of the CLI; default: every tenth of the run and every 120 s of wall time), or
+    None without `out_dir` or `schedule`."""
+    if out_dir is None or schedule is None:
+        return None
+    from sph.checkpoint import Checkpointer
+
+    ck = Checkpointer(out_dir, kind, every_t=schedule.get("every_t"),
+                      every_wall=schedule.get("every_wall", 120.0),
+                      every_fraction=None if "every_t" in schedule else 0.1,
+                      meta={"key": case.key(), "scene": case.scene.name})
+    ck.extra = {"case": case}
+    return ck
+
+
+def _failed(exc: Exception, out_dir: str | Path | None) -> SolverError:
+    """The SolverError of a failed SPH run; its last state saved under `out_dir`."""
+    state = getattr(exc, "state", None)
+    if out_dir is not None and state is not None:
+        from sph.output import write_failed_state
+
+        return SolverError(f"{exc}; last state: {write_failed_state(exc, out_dir)}")
+    return SolverError(str(exc))
+
+
 def run_sph(case: Case, out_dir: str | Path | None = None,
-            progress: Callable[..., None] | None = None) -> dict[str, Any]:
+            progress: Callable[..., None] | None = None,
+            checkpoint: dict[str, float | None] | None = None,
+            resume: str | Path | None = None) -> dict[str, Any]:
     """The SPH flume of the scene, measured; files under `out_dir` when given.
 
     A scene with a ``[reservoir]`` runs the reservoir release instead (:func:`run_sph_reservoir`).
+    `checkpoint` (a schedule: keys every_t, every_wall [s], None = off) writes checkpoints into
+    `out_dir`; `resume` continues the run whose checkpoint is in that folder
+    (:mod:`sph.checkpoint`).
     """
     if case.scene.reservoir is not None:
-        return run_sph_reservoir(case, out_dir, progress)
+        return run_sph_reservoir(case, out_dir, progress, checkpoint, resume)
     from sph.flume import flume_from_case, run_flume
     from sph.output import SnapshotWriter
     from sph.simulation import SimulationError
@@ -92,9 +125,11 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     try:
         res = run_flume(flume, t_end=num.t_end, average=num.average, threads=num.threads,
                         progress=progress, snapshots=snaps, snapshot_every=num.output_every,
-                        fields=out_dir is not None)
+                        fields=out_dir is not None,
+                        checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
+                        resume=resume)
     except SimulationError as exc:
-        raise SolverError(str(exc)) from exc
+        raise _failed(exc, out_dir) from exc
     out = {**_common(case), "method": "sph", **res.summary}
     out["wall_time_s"] = time.perf_counter() - t0
     if out_dir is not None:
@@ -103,7 +138,9 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
 
 
 def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
-                      progress: Callable[..., None] | None = None) -> dict[str, Any]:
+                      progress: Callable[..., None] | None = None,
+                      checkpoint: dict[str, float | None] | None = None,
+                      resume: str | Path | None = None) -> dict[str, Any]:
     """The reservoir release of a ``[reservoir]`` scene (:mod:`sph.reservoir`), measured.
 
     Returns the summary of :func:`sph.reservoir.run_reservoir` (y1, v1, F1, y2, y2_belanger,
@@ -121,9 +158,11 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
     snaps = SnapshotWriter(out_dir, "particles") if out_dir is not None else None
     try:
         res = run_reservoir(release, threads=case.sph.threads, progress=progress,
-                            snapshots=snaps)
+                            snapshots=snaps,
+                            checkpoint=_checkpointer(case, "reservoir", out_dir, checkpoint),
+                            resume=resume)
     except SimulationError as exc:
-        raise SolverError(str(exc)) from exc
+        raise _failed(exc, out_dir) from exc
     out = {**_common(case), "method": "sph", "model": "reservoir", **res.summary,
            "table": res.table}
     out["wall_time_s"] = time.perf_counter() - t0
@@ -141,19 +180,19 @@ def _write_reservoir_files(out: Path, res: Any) -> None:
         return f"{v:.6g}" if math.isfinite(v) else ""
 
     keys = list(res.series)
-    with open(out / "series.csv", "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(out / "series.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(keys)
         for row in zip(*(res.series[k] for k in keys), strict=True):
             w.writerow([fmt(float(v)) for v in row])
-    with open(out / "table.csv", "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(out / "table.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         cols = ["t", "y1", "v1", "F1", "x_front", "y2", "y2_belanger", "w",
                 "y2_belanger_moving"]
         w.writerow(cols)
         for row in res.table:
             w.writerow([fmt(float(row[c])) for c in cols])
-    with open(out / "surfaces.csv", "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(out / "surfaces.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["x_m"] + [f"eta_t{s['t']:g}_m" for s in res.surfaces])
         for i, x in enumerate(res.surface_x):
@@ -162,8 +201,12 @@ def _write_reservoir_files(out: Path, res: Any) -> None:
 
 
 def run_case(case: Case, method: str, out_dir: str | Path | None = None,
-             progress: Callable[..., None] | None = None) -> dict[str, Any]:
-    """Run one method on a case; returns the JSON-ready summary (also written to out_dir)."""
+             progress: Callable[..., None] | None = None,
+             checkpoint: dict[str, float | None] | None = None,
+             resume: str | Path | None = None) -> dict[str, Any]:
+    """Run one method on a case; returns the JSON-ready summary (also written to out_dir).
+
+    `checkpoint` and `resume` apply to SPH (:func:`run_sph`)."""
     if method not in METHODS:
         raise HydraulicInputError(f"method {method!r} must be one of {', '.join(METHODS)}")
     if method == "belanger":
@@ -173,25 +216,25 @@ def run_case(case: Case, method: str, out_dir: str | Path | None = None,
     elif method == "swe1d":
         res = run_swe1d(case, progress)
     else:
-        res = run_sph(case, out_dir, progress)
+        res = run_sph(case, out_dir, progress, checkpoint, resume)
     res = _clean(res)
     if out_dir is not None:
         path = Path(out_dir)
         path.mkdir(parents=True, exist_ok=True)
-        (path / f"summary_{method}.json").write_text(json.dumps(res, indent=1, allow_nan=False),
-                                                     encoding="utf-8")
+        atomic_write_text(path / f"summary_{method}.json",
+                          json.dumps(res, indent=1, allow_nan=False))
     return res
 
 
 def _write_sph_files(out: Path, res: Any, summary: dict[str, Any]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     keys = list(res.series)
-    with open(out / "series.csv", "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(out / "series.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow([f"{k}" for k in keys])
         for row in zip(*(res.series[k] for k in keys), strict=True):
             w.writerow([f"{v:.6g}" for v in row])
-    with open(out / "profile.csv", "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(out / "profile.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["x_m", "eta_mean_m", "bed_m"])
         for x, e, b in zip(res.profile["x"], res.profile["eta"], res.profile["bed"],
@@ -206,7 +249,7 @@ def _write_netcdf(path: Path, fields: dict[str, np.ndarray]) -> None:
     """Gridded fields as NetCDF 3 (scipy.io; opens in ParaView, xarray, ncview)."""
     from scipy.io import netcdf_file
 
-    with netcdf_file(path, "w") as nc:
+    with atomic_path(path) as tmp, netcdf_file(tmp, "w") as nc:  # closed before the rename
         nc.title = "hjump SPH flume: fields at the end of the run (SI units)"
         nc.createDimension("x", fields["x"].size)
         nc.createDimension("y", fields["y"].size)
@@ -248,5 +291,5 @@ def _plot_jump(path: Path, res: Any, summary: dict[str, Any]) -> None:
     bx.axvspan(t[-1] - summary["average_window_s"], t[-1], color="0.9", label="averaged")
     bx.set_xlabel("t [s]")
     bx.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)

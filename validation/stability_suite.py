@@ -40,6 +40,7 @@ from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from reference.swe1d import Boundary, Grid, Numerics, run
 from reference.swe1d.diagnostics import locate_jump
+from sph.atomic import atomic_savefig
 from sph.dambreak import TANK_LENGTH, DamBreak, run_dambreak
 from sph.physics import FLUID
 from sph.simulation import Callback, Scheme, Simulation, SimulationError
@@ -691,7 +692,7 @@ def plot_stability_map(rows: list[dict[str, Any]], path: str | Path, title: str 
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

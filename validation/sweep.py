@@ -45,6 +45,7 @@ from typing import Any, TextIO
 
 from reference.errors import HydraulicInputError, SolverError
 from reference.scene import Case, SphNumerics, Swe1dNumerics, case_from_dict, load_case
+from sph.atomic import atomic_open, atomic_write_text
 from validation.run_scene import METHODS, run_case
 
 __all__ = ["RESULT_COLUMNS", "Sweep", "SweepPoint", "SweepRun", "apply_key", "load_sweep",
@@ -261,6 +262,9 @@ def load_sweep(path: str | Path) -> Sweep:
                                   ) from exc
     except tomllib.TOMLDecodeError as exc:
         raise HydraulicInputError(f"{source}: not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:  # TOML is UTF-8 text
+        raise HydraulicInputError(f"{source}: not valid TOML: not UTF-8 text (byte "
+                                  f"{exc.start})") from exc
     return sweep_from_dict(data, source=source, root=Path(path).parent,
                            default_name=Path(path).stem)
 
@@ -418,10 +422,8 @@ def run_task(case: Case, method: str) -> dict[str, Any]:
 
 
 def _write_atomic(path: Path, obj: dict[str, Any]) -> None:
-    """Temp file in the same folder + os.replace: a reader sees the whole file or none."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(obj, indent=1, allow_nan=False), encoding="utf-8")
-    os.replace(tmp, path)
+    """JSON through :func:`sph.atomic.atomic_write_text`: a reader sees the whole file or none."""
+    atomic_write_text(path, json.dumps(obj, indent=1, allow_nan=False))
 
 
 def _read_stored(path: Path) -> dict[str, Any] | None:
@@ -654,8 +656,7 @@ def _write_tables(sweep: Sweep, run: SweepRun, out: Path) -> list[Path]:
         "methods": list(sweep.methods), "n_cases": sweep.n_points, "n_tasks": run.n_tasks,
         "n_run": run.n_run, "n_skipped": run.n_skipped, "n_failed": run.n_failed,
         "n_crashed": run.n_crashed, "rows": run.rows})
-    tmp = cpath.with_name(f".{cpath.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+    with atomic_open(cpath, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow([*sweep.axes, "method", "key", "status", *RESULT_COLUMNS])
         for r in run.rows:
@@ -663,7 +664,6 @@ def _write_tables(sweep: Sweep, run: SweepRun, out: Path) -> list[Path]:
             w.writerow([*(_cell(r["values"][a]) for a in sweep.axes), r["method"], r["key"],
                         r["status"], *(_cell(r["error"] if c == "error" else res.get(c))
                                        for c in RESULT_COLUMNS)])
-    os.replace(tmp, cpath)
     return [jpath, cpath]
 
 

@@ -71,7 +71,8 @@ def test_dambreak_boundary_option_reaches_the_scene(monkeypatch, capsys):
 
     seen = []
 
-    def fake_run(scene, threads=None, progress=None, callbacks=None):
+    def fake_run(scene, threads=None, progress=None, callbacks=None, checkpoint=None,
+                 resume=None, t_end=None):
         seen.append(scene)
         return db.DamBreakResult(scene, 1, 1, 1, 0.02, 0.0, 0.0, 1, [(0.0, 0.2), (0.02, 0.21)],
                                  settle_wall_time_s=1.5)
