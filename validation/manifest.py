@@ -107,6 +107,20 @@ def _scene_record(path: str) -> tuple[dict[str, Any], str | None]:
     return rec, key
 
 
+def _checkpoint_record(folder: Path) -> tuple[dict[str, Any] | None, str | None]:
+    """The scene of the checkpoint in `folder` (its ``checkpoint.json``), when there is one."""
+    from sph.checkpoint import CHECKPOINT_INFO
+
+    try:
+        info = json.loads((folder / CHECKPOINT_INFO).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None, None
+    if not isinstance(info, dict) or "scene" not in info:
+        return None, None
+    return ({"from_checkpoint": str(folder / CHECKPOINT_INFO), "name": info["scene"]},
+            info.get("key"))
+
+
 def _jsonable(v: Any) -> Any:
     if v is None or isinstance(v, bool | int | str):
         return v
@@ -221,6 +235,9 @@ def start_manifest(args: argparse.Namespace, argv: Sequence[str]) -> Manifest | 
                  if k not in ("func", "command") and not k.startswith("_")}
     scene_path = getattr(args, "scene", None)
     scene, key = _scene_record(str(scene_path)) if scene_path else (None, None)
+    resume = getattr(args, "resume", None)
+    if scene is None and resume:  # the case travels in the checkpoint: name and key from it
+        scene, key = _checkpoint_record(Path(resume))
     data = {"manifest_version": MANIFEST_VERSION, "command": command,
             "argv": [str(a) for a in argv], "cwd": os.getcwd(), "arguments": arguments,
             "scene": scene, "case_key": key, "versions": software_versions(),

@@ -231,6 +231,9 @@ def test_run_scene_resume_checks_the_scene(tmp_path, capsys):
     assert main(["run", "--resume", str(out), "--json"]) == 0  # finished: measured again
     again = json.loads(capsys.readouterr().out)
     assert again["y2"] == first["y2"] and again["n_steps"] == first["n_steps"]
+    manifest = json.loads((out / "manifest.json").read_text())  # written by the resume
+    assert manifest["arguments"]["resume"] == str(out) and manifest["exit_status"] == 0
+    assert manifest["case_key"] == first["key"] and manifest["scene"]["name"] == first["scene"]
     other = tmp_path / "longer.toml"
     other.write_text(scene.read_text().replace("t_end = 0.12", "t_end = 0.2"))
     assert main(["run", str(other), "--resume", str(out)]) == 2
