@@ -514,9 +514,10 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     flume : Flume
         The flume.
     t_end : float, optional
-        Simulated time [s]; default 60 sqrt(y1/g) (1.9 s at y1 = 0.1 m) plus `average`.
+        Simulated time [s]; default 60 sqrt(y1/g) (6.1 s at y1 = 0.1 m) plus `average`.
     average : float, optional
-        Averaging window at the end of the run [s]; default 40 sqrt(y1/g).
+        Averaging window at the end of the run [s]; default 40 sqrt(y1/g) (4.0 s at
+        y1 = 0.1 m).
     threads : int, optional
         Numba threads.
     progress : callable, optional
