@@ -64,6 +64,11 @@ def _refuse(*args: Any, **kwargs: Any) -> Any:
 
 @pytest.fixture(scope="module", autouse=True)
 def _no_computation(request: pytest.FixtureRequest) -> Iterator[None]:
+    # import the modules that bind these names at import time first: imported while patched,
+    # validation.compare would keep the stand-in for run_case after this module (and a later
+    # test's compare would refuse to run)
+    import validation.compare  # noqa: F401
+
     with pytest.MonkeyPatch.context() as mp:
         for target in ("validation.run_scene.run_case", "validation.compare.compare_case",
                        "validation.sweep.run_sweep", "validation.report.write_report",
