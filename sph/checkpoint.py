@@ -47,6 +47,9 @@ if TYPE_CHECKING:
 #: File names inside a run's checkpoint folder.
 CHECKPOINT_FILE = "checkpoint.pkl"
 CHECKPOINT_INFO = "checkpoint.json"
+#: The command line's default schedule: a tenth of the run, and 2 minutes of wall time.
+DEFAULT_FRACTION = 0.1
+DEFAULT_WALL = 120.0
 _MAGIC = "hjump-checkpoint"
 _FORMAT = 1
 
@@ -114,6 +117,17 @@ class Checkpointer:
         self.last_wall = time.monotonic()
         self.stop_signal = 0  # the signal that asked for a stop (0: none)
         self.n_written = 0
+
+    @classmethod
+    def from_schedule(cls, folder: str | Path, kind: str, schedule: dict[str, float | None],
+                      meta: dict[str, Any] | None = None) -> Checkpointer:
+        """A checkpointer on the command line's schedule: keys ``every_t`` and ``every_wall``
+        [s] when given (None = off); a key left out takes its default, every
+        :data:`DEFAULT_FRACTION` of the run and every :data:`DEFAULT_WALL` s of wall time."""
+        return cls(folder, kind, every_t=schedule.get("every_t"),
+                   every_wall=schedule.get("every_wall", DEFAULT_WALL),
+                   every_fraction=None if "every_t" in schedule else DEFAULT_FRACTION,
+                   meta=meta)
 
     def resolve(self, t_end: float) -> None:
         """Turn `every_fraction` into `every_t` for a run ending at t_end [s]."""
@@ -207,8 +221,9 @@ class Restored:
     extra: dict[str, Any]
 
 
-def load_checkpoint(folder: str | Path, kind: str) -> Restored:
-    """Read ``folder/checkpoint.pkl`` written by a :class:`Checkpointer` of this `kind`.
+def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored:
+    """Read ``folder/checkpoint.pkl`` written by a :class:`Checkpointer` of this `kind` (or
+    of one of these kinds).
 
     Raises
     ------
@@ -236,9 +251,10 @@ def load_checkpoint(folder: str | Path, kind: str) -> Restored:
             f"--resume {folder}: the checkpoint was written by hjump {header.get('hjump')} "
             f"(format {header.get('version')}), this is {software_version()} (format "
             f"{_FORMAT}); rerun from the start")
-    if header.get("kind") != kind:
+    kinds = (kind,) if isinstance(kind, str) else kind
+    if header.get("kind") not in kinds:
         raise HydraulicInputError(f"--resume {folder}: the checkpoint is of a "
-                                  f"{header.get('kind')} run, not a {kind} run")
+                                  f"{header.get('kind')} run, not a {' or '.join(kinds)} run")
     return Restored(header, sim, state, extra)
 
 

@@ -275,12 +275,7 @@ def _resumed_case(args: argparse.Namespace) -> tuple[Any, str]:
 
     if args.method != "sph":
         raise HydraulicInputError(f"--resume continues an SPH run; --method is {args.method}")
-    try:
-        got = load_checkpoint(args.resume, "flume")
-    except HydraulicInputError as exc:
-        if "reservoir run" not in str(exc):
-            raise
-        got = load_checkpoint(args.resume, "reservoir")
+    got = load_checkpoint(args.resume, ("flume", "reservoir"))
     case = got.extra.get("case")
     if case is None:
         raise HydraulicInputError(f"--resume {args.resume}: {CHECKPOINT_FILE} holds no scene")
@@ -362,10 +357,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
 class SimProgress(Progress):
     """Progress of an SPH run: simulated time, steps/s and the ETA."""
 
+    first: tuple[float, int] | None = None  # (t [s], step) of the first call
+
     def __call__(self, t: float, t_end: float, steps: int, wall: float) -> None:  # type: ignore[override]
         if not self.enabled:
             return
-        if not hasattr(self, "first"):  # a resumed run starts at its checkpoint's t and step
+        if self.first is None:  # a resumed run starts at its checkpoint's t and step
             self.first = (t, steps)
         t0, n0 = self.first
         rate = (steps - n0) / wall if wall > 0 else 0.0
@@ -378,8 +375,9 @@ class SimProgress(Progress):
 
 def _cmd_dambreak(args: argparse.Namespace) -> int:
     from sph.dambreak import DamBreak, run_dambreak
-    from sph.output import SnapshotWriter, write_failed_state
+    from sph.output import SnapshotWriter
     from sph.simulation import Callback, SimulationError
+    from validation.run_scene import solver_error
     from validation.sph_suite import front_error
 
     if args.threads is not None and args.threads < 1:
@@ -400,18 +398,14 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
                                       SnapshotWriter(args.out, "dambreak")))
     ck = None
     if out_dir:  # default schedule: every tenth of the run and every 2 min of wall time
-        ck = Checkpointer(out_dir, "dambreak", every_t=schedule.get("every_t"),
-                          every_wall=schedule.get("every_wall", 120.0),
-                          every_fraction=None if "every_t" in schedule else 0.1)
+        ck = Checkpointer.from_schedule(out_dir, "dambreak", schedule)
     progress = SimProgress("sph dambreak")
     try:
         res = run_dambreak(scene, threads=args.threads, progress=progress, callbacks=callbacks,
                            checkpoint=ck, resume=args.resume,
                            t_end=args.t_end if args.resume else None)
     except SimulationError as exc:
-        if out_dir and exc.state is not None:
-            raise SolverError(f"{exc}; last state: {write_failed_state(exc, out_dir)}") from exc
-        raise SolverError(str(exc)) from exc
+        raise solver_error(exc, out_dir) from exc
     finally:
         progress.close()
     scene = res.scene
@@ -551,8 +545,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise HydraulicInputError("--profile needs --method swe1d")
         return int(args.func(args))
     except (HydraulicInputError, SolverError) as exc:
-        sys.stderr.write(f"hjump: error: {' '.join(str(exc).splitlines())}\n")  # one line
-        args.error_message = " ".join(str(exc).splitlines())  # for the manifest
+        args.error_message = " ".join(str(exc).splitlines())  # one line; for the manifest too
+        sys.stderr.write(f"hjump: error: {args.error_message}\n")
         return EXIT_ERROR
     except BrokenPipeError:  # output piped into a reader that closed early (e.g. head)
         return 0

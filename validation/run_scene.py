@@ -75,21 +75,19 @@ def run_swe1d(case: Case, progress: Callable[..., None] | None = None) -> dict[s
 def _checkpointer(case: Case, kind: str, out_dir: str | Path | None,
                   schedule: dict[str, float | None] | None) -> Any:
     """A :class:`sph.checkpoint.Checkpointer` in `out_dir` on `schedule` (keys every_t,
-    every_wall of the CLI; default: every tenth of the run and every 120 s of wall time), or
-    None without `out_dir` or `schedule`."""
+    every_wall of the CLI; :meth:`~sph.checkpoint.Checkpointer.from_schedule`), or None
+    without `out_dir` or `schedule`."""
     if out_dir is None or schedule is None:
         return None
     from sph.checkpoint import Checkpointer
 
-    ck = Checkpointer(out_dir, kind, every_t=schedule.get("every_t"),
-                      every_wall=schedule.get("every_wall", 120.0),
-                      every_fraction=None if "every_t" in schedule else 0.1,
-                      meta={"key": case.key(), "scene": case.scene.name})
+    ck = Checkpointer.from_schedule(out_dir, kind, schedule,
+                                    meta={"key": case.key(), "scene": case.scene.name})
     ck.extra = {"case": case}
     return ck
 
 
-def _failed(exc: Exception, out_dir: str | Path | None) -> SolverError:
+def solver_error(exc: Exception, out_dir: str | Path | None) -> SolverError:
     """The SolverError of a failed SPH run; its last state saved under `out_dir`."""
     state = getattr(exc, "state", None)
     if out_dir is not None and state is not None:
@@ -129,7 +127,7 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
                         checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
                         resume=resume)
     except SimulationError as exc:
-        raise _failed(exc, out_dir) from exc
+        raise solver_error(exc, out_dir) from exc
     out = {**_common(case), "method": "sph", **res.summary}
     out["wall_time_s"] = time.perf_counter() - t0
     if out_dir is not None:
@@ -162,7 +160,7 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
                             checkpoint=_checkpointer(case, "reservoir", out_dir, checkpoint),
                             resume=resume)
     except SimulationError as exc:
-        raise _failed(exc, out_dir) from exc
+        raise solver_error(exc, out_dir) from exc
     out = {**_common(case), "method": "sph", "model": "reservoir", **res.summary,
            "table": res.table}
     out["wall_time_s"] = time.perf_counter() - t0
