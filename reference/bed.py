@@ -58,6 +58,8 @@ PROFILE = "profile"  # the shape of a ProfileBed (not a Bed shape: it has no wav
 # (end - start) / s within this relative distance of an integer counts as that integer, so a
 # segment typed as 0.57 m for three 0.19 m waves is not shortened by a round-off.
 _WAVE_TOL = 1e-9
+# a segment of more corrugations than this is a typo, not a flume (and its count overflows)
+MAX_WAVES = 1.0e6
 # A flat crest or trough narrower than this fraction of s is treated as absent: a triangle with
 # s = 2 t_c at 45 degrees would otherwise keep a 1e-16 m crest from tan(pi/4) = 1 - 1 ulp.
 _FLAT_TOL = 1e-6
@@ -206,6 +208,11 @@ class Bed:
         self._check_wavelength()
         s = self.wavelength
         ratio = (self.end - self.start) / s
+        if not ratio <= MAX_WAVES:  # also inf: (end - start) / s overflows
+            raise HydraulicInputError(
+                f"[bed] start = {_fmt(self.start)} m to end = {_fmt(self.end)} m must hold <= "
+                f"{MAX_WAVES:.0e} wavelengths of {_fmt(s)} m; check start and end"
+            )
         n = math.floor(ratio + _WAVE_TOL * max(1.0, ratio))
         if n < 1:
             raise HydraulicInputError(

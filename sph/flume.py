@@ -416,6 +416,11 @@ class FlumeRun:
     ``series`` maps names to arrays of shape (k,) sampled every ``sample_every`` [s]:
     t, x_toe, x_end, y1, y2, E1, E2, EL_over_E1, tailwater, h_out, q2, n_fluid.
     ``summary`` holds the JSON-ready answer (SI units; each SPH quantity with a ``_std``).
+    ``profile`` holds, per column of width dx (centres ``x`` [m]), the window means of the
+    free surface ``eta`` [m] (NaN where never wet), the bed ``bed`` [m], the discharge ``q``
+    [m^2/s], the momentum flux ``momentum`` [m^3/s^2] and the momentum coefficient ``beta``
+    (:func:`sph.jump_diagnostics.column_fluxes`): where beta is well above 1 the velocity
+    profile is not uniform and the depth is below the one Belanger's balance gives.
     ``depth_history`` is the clear-water depth [m] of every column (centres
     ``profile["x"]``) at every sample, shape (k, m): the measurements can be re-read from it.
     """
@@ -499,6 +504,36 @@ class FlumeProbe:
             ok = np.isfinite(prof.eta)
             self.eta_sum[ok] += prof.eta[ok]
             self.eta_n[ok] += 1
+            self._add_fluxes(sim)
+
+    # window sums of jd.column_fluxes (a class default: a probe restored from an older
+    # checkpoint has none yet)
+    flux_sums: dict[str, np.ndarray] | None = None
+    flux_n: int = 0
+
+    def _add_fluxes(self, sim: Simulation) -> None:
+        p = sim.p
+        fl = jd.column_fluxes(p.x, p.u, sim.pressure(), p.rho, p.kind, sim.s.mass, self.edges)
+        if self.flux_sums is None:
+            self.flux_sums = {k: np.zeros_like(v) for k, v in fl.items()}
+        for k, v in fl.items():
+            self.flux_sums[k] += v
+        self.flux_n += 1
+
+    def flux_profile(self) -> dict[str, np.ndarray]:
+        """Window means per column: ``q`` [m^2/s], ``momentum`` (momentum flux with the
+        pressure, per unit width and density) [m^3/s^2] and ``beta`` (momentum coefficient,
+        1 for a uniform velocity profile); NaN where no sample or no flow."""
+        m = self.xc.size
+        if not self.flux_n or self.flux_sums is None:
+            return {k: np.full(m, np.nan) for k in ("q", "momentum", "beta")}
+        mean = {k: v / self.flux_n for k, v in self.flux_sums.items()}
+        q = mean["discharge"]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            beta = np.where(q != 0.0, mean["momentum_u"] * mean["volume_depth"] / q ** 2,
+                            np.nan)
+        return {"q": q, "momentum": np.where(mean["volume_depth"] > 0, mean["momentum"],
+                                             np.nan), "beta": beta}
 
 
 def run_flume(flume: Flume, t_end: float | None = None, average: float | None = None,
@@ -596,8 +631,8 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
         eta = np.where(probe.eta_n > 0, probe.eta_sum / np.maximum(probe.eta_n, 1), np.nan)
     grids = final_fields(sim, flume, setup) if fields else {}
     return FlumeRun(flume, series, summary,
-                    {"x": probe.xc, "eta": eta, "bed": flume.bed_z(probe.xc)}, grids,
-                    np.array(probe.depths))
+                    {"x": probe.xc, "eta": eta, "bed": flume.bed_z(probe.xc)}
+                    | probe.flux_profile(), grids, np.array(probe.depths))
 
 
 def final_fields(sim: Simulation, flume: Flume, setup: FlumeSetup) -> dict[str, np.ndarray]:

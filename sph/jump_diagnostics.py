@@ -531,6 +531,66 @@ def section_flow(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike, mass
     return res
 
 
+def column_fluxes(x: ArrayLike, u: ArrayLike, p: ArrayLike, rho: ArrayLike, kind: ArrayLike,
+                  mass: ArrayLike, x_edges: ArrayLike) -> dict[str, NDArray[np.float64]]:
+    """Discharge and momentum flux of each vertical column (the fluid particles in it).
+
+    Column k holds the FLUID particles with ``x_edges[k] <= x < x_edges[k+1]`` (width w_k).
+    With ``V_j = m_j / rho_j`` the sums discretise the column integrals:
+
+    - ``volume_depth = sum V_j / w`` [m] (clear-water depth above the lowest particle row's
+      bed, as :meth:`sph.flume.FlumeProbe.volume_depth`),
+    - ``discharge q = sum V_j u_j / w`` [m^2/s],
+    - ``momentum_u = sum V_j u_j^2 / w`` [m^3/s^2] (the flux of momentum carried by the flow),
+    - ``momentum = momentum_u + sum V_j p_j / (rho_j w)`` [m^3/s^2]: the momentum flux with
+      the pressure force per unit width and density, the quantity Belanger's balance
+      conserves on a frictionless bed (``q^2 / y + g y^2 / 2`` for a uniform stream over a
+      hydrostatic pressure).
+
+    The momentum coefficient of a column is ``momentum_u volume_depth / q^2`` (1 for a
+    uniform profile). On a lattice of spacing dx, n rows deep (depth d = n dx), with uniform u
+    and the hydrostatic p = rho g (d - y_j), the sums give ``u^2 d + g d^2 / 2`` exactly.
+
+    Parameters
+    ----------
+    x, u, p, rho : array_like of float, shape (n,)
+        Positions [m], horizontal velocities [m/s], pressures [Pa], densities [kg/m^3].
+    kind : array_like of int, shape (n,)
+        Particle kinds; only FLUID particles count.
+    mass : float or array_like, shape (n,)
+        Particle mass [kg/m].
+    x_edges : array_like of float, shape (m + 1,)
+        Column edges [m], increasing.
+
+    Returns
+    -------
+    dict
+        ``volume_depth``, ``discharge``, ``momentum_u``, ``momentum``: arrays of shape (m,)
+        (0 for an empty column).
+    """
+    xa = _array(x, "x")
+    n = xa.size
+    ua = _array(u, "u", n)
+    pa = _array(p, "p", n)
+    ra = _per_particle(rho, "rho", "density in kg/m^3", n)
+    fluid = _kind(kind, n)
+    m = _per_particle(mass, "mass", "particle mass in kg/m", n)
+    edges = _edges(x_edges)
+    k = np.searchsorted(edges, xa, side="right") - 1
+    ok = fluid & (k >= 0) & (k < edges.size - 1)
+    k = k[ok]
+    vol = m[ok] / ra[ok]
+    width = np.diff(edges)
+    mc = edges.size - 1
+
+    def column_sum(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.bincount(k, weights=w, minlength=mc) / width
+
+    mom_u = column_sum(vol * ua[ok] ** 2)
+    return {"volume_depth": column_sum(vol), "discharge": column_sum(vol * ua[ok]),
+            "momentum_u": mom_u, "momentum": mom_u + column_sum(vol * pa[ok] / ra[ok])}
+
+
 # --- toe and end of the jump -------------------------------------------------------------------
 
 

@@ -234,10 +234,13 @@ def _write_sph_files(out: Path, res: Any, summary: dict[str, Any]) -> None:
             w.writerow([f"{v:.6g}" for v in row])
     with atomic_open(out / "profile.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow(["x_m", "eta_mean_m", "bed_m"])
-        for x, e, b in zip(res.profile["x"], res.profile["eta"], res.profile["bed"],
-                           strict=True):
-            w.writerow([f"{x:.6g}", "" if not math.isfinite(e) else f"{e:.6g}", f"{b:.6g}"])
+        w.writerow(["x_m", "eta_mean_m", "bed_m", "q_m2_s", "momentum_m3_s2", "beta"])
+        pr = res.profile
+        nan = np.full(len(pr["x"]), np.nan)
+        cols = [pr["x"], pr["eta"], pr["bed"]] + [pr.get(k, nan) for k in
+                                                   ("q", "momentum", "beta")]
+        for row in zip(*cols, strict=True):
+            w.writerow(["" if not math.isfinite(v) else f"{v:.6g}" for v in row])
     if res.fields:
         _write_netcdf(out / "fields.nc", res.fields)
     _plot_jump(out / "jump.png", res, summary)

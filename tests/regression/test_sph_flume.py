@@ -63,6 +63,25 @@ def test_jump_is_found_and_every_number_has_an_error_bar(smooth_run):
     assert s["F1"] > 1.0
 
 
+def test_flux_profile_of_the_supercritical_stream(smooth_run):
+    """The window-mean discharge, momentum flux and momentum coefficient per column
+    (FlumeRun.profile) over the supercritical reach (2 dx to half-way to the toe) are those of
+    the injected stream: q = q_in, M = q V1 + g y1^2 / 2, beta = 1."""
+    pr, fl = smooth_run.profile, smooth_run.flume
+    x = pr["x"]
+    reach = (x > 2 * fl.dx) & (x < 0.5 * smooth_run.summary["x_toe"])
+    assert reach.sum() >= 10
+    # a column holds y1/dx = 4 particle rows, +-1 per sample: its q is +-25 % per sample, the
+    # mean over ~13 samples and the reach's columns +-1.5 % (2 standard errors: 3 %)
+    assert abs(np.mean(pr["q"][reach]) / fl.q - 1.0) < 0.03
+    # the pressure of the top rows is low where the kernel is truncated at the free surface
+    # (measured -3.1 % on M at 4 per y1): 5 %
+    m_in = fl.q * fl.v1 + 0.5 * fl.g * fl.y1_eff ** 2
+    assert abs(np.mean(pr["momentum"][reach]) / m_in - 1.0) < 0.05
+    # a uniform stream has beta = 1; measured 1.002-1.004 (the bottom rows are slower)
+    assert np.all(np.abs(pr["beta"][reach] - 1.0) < 0.02)
+
+
 @pytest.mark.parametrize("bed", ["triangular", "trapezoidal", "sinusoidal"])
 def test_corrugated_beds_build_and_run(bed):
     case = load_case(DATA_DIR / "scenes" / f"{bed}_f4.toml")

@@ -360,3 +360,11 @@ def test_hand_computed_areas() -> None:
     # the example scenes' three beds (s = 2, 4, 2 t_c) all hold t_c / 2 on average
     for name in ("triangular_lab", "trapezoidal_lab", "sinusoidal_lab"):
         assert CORRUGATED[name].mean_depression() == pytest.approx(0.018, rel=1e-12)
+
+
+@pytest.mark.parametrize("start", [-1.2943390558065285e307, -1.0e5])
+def test_a_segment_of_too_many_waves_is_refused(start: float) -> None:
+    """A start far upstream (found by the scene fuzzing: the wave count overflowed to inf and
+    math.floor raised OverflowError) is refused with a message naming start and end."""
+    with pytest.raises(HydraulicInputError, match=r"start = .* end = .* must hold <= 1e\+06 wavelengths"):
+        Bed(shape="triangular", wavelength=0.072, amplitude=0.036, start=start, end=6.0)

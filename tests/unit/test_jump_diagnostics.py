@@ -243,6 +243,60 @@ def test_empty_columns_are_nan() -> None:
 # --- section flow ------------------------------------------------------------------------------
 
 
+def test_column_fluxes_hydrostatic_lattice_exact() -> None:
+    """A uniform stream n rows deep over a hydrostatic pressure: q = U d and the momentum flux
+    U^2 d + g d^2 / 2 exactly (module docstring), beta = 1; wall particles do not count."""
+    dx, n_rows, ucol, g, rho0 = 0.01, 12, 3.2, 9.81, 1000.0
+    xs = (np.arange(30) + 0.5) * dx
+    ys = (np.arange(n_rows) + 0.5) * dx
+    x, y = (a.ravel() for a in np.meshgrid(xs, ys))
+    d = n_rows * dx
+    p = rho0 * g * (d - y)
+    kind = np.full(x.size, FLUID)
+    # a row of wall particles under the bed with a large pressure: must be left out
+    x = np.concatenate([x, xs])
+    p = np.concatenate([p, np.full(xs.size, 1e6)])
+    kind = np.concatenate([kind, np.full(xs.size, BOUNDARY)])
+    u = np.full(x.size, ucol)
+    out = jd.column_fluxes(x, u, p, rho0, kind, rho0 * dx * dx, np.arange(31) * dx)
+    np.testing.assert_allclose(out["volume_depth"], d, rtol=1e-12)
+    np.testing.assert_allclose(out["discharge"], ucol * d, rtol=1e-12)
+    np.testing.assert_allclose(out["momentum_u"], ucol ** 2 * d, rtol=1e-12)
+    np.testing.assert_allclose(out["momentum"], ucol ** 2 * d + 0.5 * g * d * d, rtol=1e-12)
+
+
+def test_column_fluxes_against_loop() -> None:
+    """Random particles in uneven columns, per-particle masses and densities: the sums equal a
+    plain loop over the columns; particles outside the edges are dropped."""
+    rng = np.random.default_rng(8)
+    n = 400
+    x = rng.uniform(-0.1, 1.1, n)
+    u = rng.normal(1.0, 0.5, n)
+    p = rng.uniform(0.0, 3000.0, n)
+    rho = rng.uniform(990.0, 1010.0, n)
+    mass = rng.uniform(0.09, 0.11, n)
+    kind = np.where(rng.random(n) < 0.2, BOUNDARY, FLUID)
+    edges = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, 6)]))
+    out = jd.column_fluxes(x, u, p, rho, kind, mass, edges)
+    for k in range(edges.size - 1):
+        sel = (kind == FLUID) & (x >= edges[k]) & (x < edges[k + 1])
+        w = edges[k + 1] - edges[k]
+        vol = mass[sel] / rho[sel]
+        assert out["volume_depth"][k] == pytest.approx(vol.sum() / w, rel=1e-12)
+        assert out["discharge"][k] == pytest.approx((vol * u[sel]).sum() / w, rel=1e-12)
+        mom = (vol * (u[sel] ** 2 + p[sel] / rho[sel])).sum() / w
+        assert out["momentum"][k] == pytest.approx(mom, rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [{"rho": 0.0}, {"x_edges": [0.0, 0.0]}, {"u": [1.0]},
+                                 {"mass": -1.0}])
+def test_column_fluxes_rejects_bad_input(bad: dict) -> None:
+    args = {"x": [0.5, 0.6], "u": [1.0, 2.0], "p": [0.0, 0.0], "rho": 1000.0,
+            "kind": [FLUID, FLUID], "mass": 0.1, "x_edges": [0.0, 1.0]} | bad
+    with pytest.raises(HydraulicInputError):
+        jd.column_fluxes(**args)
+
+
 def test_section_flow_uniform_velocity_exact() -> None:
     # u = Q / depth in each column and depths that are multiples of DX: q = Q exactly
     nx, q_true = 60, 0.042
