@@ -47,7 +47,7 @@ from sph.physics import (
     pressure_terms,
 )
 from sph.repulsive import repulsive_forces
-from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress_from_gradient
+from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress
 from sph.wall_pressure import extrapolate_wall_pressure
 
 if TYPE_CHECKING:
@@ -343,8 +343,6 @@ class Simulation:
         self.fluid = particles.kind == FLUID
         self.tau = np.zeros((3, n))  # SPS stress over density: xx, xy, yy [m^2/s^2]
         self.nu_t = np.zeros(n)  # SPS eddy viscosity [m^2/s]
-        # SPS: the velocity gradient summed by the pair loop [1/s] (empty without SPS)
-        self.vgrad = np.zeros((n if scheme.sps else 0, 4))
         self.masses = np.full(n, scheme.mass)  # the MLS filter takes per-particle masses
         self.rho_filtered = np.zeros(n)
         self.used_shepard = np.zeros(n, np.int8)
@@ -391,8 +389,7 @@ class Simulation:
                      s.gravity[0], s.gravity[1],
                      self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
                      self.ax, self.ay, self.xu, self.xv, self.visc, self.power, self.work,
-                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1],
-                     self.vgrad if s.sps else None)
+                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1])
         if self.repulsive:
             repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
                              s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
@@ -402,11 +399,12 @@ class Simulation:
         if s.sps:
             txx, txy, tyy = self.tau
             period = self.domain.period_x
-            sps_stress_from_gradient(self.vgrad, p.kind, s.dx, CS_SMAGORINSKY, CI_BLIN, txx,
-                                     txy, tyy, self.nu_t)
+            sps_stress(p.x, p.y, u, v, rho, p.kind, s.mass, s.h, self.kernel, s.dx,
+                       CS_SMAGORINSKY, CI_BLIN, period, self.search.cell_start, g.xmin, g.ymin,
+                       g.cell, g.ncx, g.ncy, txx, txy, tyy, self.nu_t)
             add_sps_acceleration(p.x, p.y, rho, p.kind, s.mass, s.h, self.kernel, period,
                                  self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy,
-                                 txx, txy, tyy, self.ax, self.ay, self.work)
+                                 txx, txy, tyy, self.ax, self.ay)
 
     def _filter_density(self) -> None:
         """MLS density filter on the current (sorted) state; Shepard where MLS is singular."""

@@ -366,5 +366,6 @@ def test_hand_computed_areas() -> None:
 def test_a_segment_of_too_many_waves_is_refused(start: float) -> None:
     """A start far upstream (found by the scene fuzzing: the wave count overflowed to inf and
     math.floor raised OverflowError) is refused with a message naming start and end."""
-    with pytest.raises(HydraulicInputError, match=r"start = .* end = .* must hold <= 1e\+06 wavelengths"):
+    with pytest.raises(HydraulicInputError,
+                       match=r"start = .* end = .* must hold <= 1e\+06 wavelengths"):
         Bed(shape="triangular", wavelength=0.072, amplitude=0.036, start=start, end=6.0)
