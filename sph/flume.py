@@ -436,6 +436,11 @@ class FlumeRun:
 class FlumeProbe:
     """Callback: measures the jump every sample and (optionally) drives the controller."""
 
+    # window sums of jd.column_fluxes and their sample count (class defaults: a probe
+    # restored from a checkpoint written before they existed has none yet)
+    flux_sums: dict[str, np.ndarray] | None = None
+    flux_n: int = 0
+
     def __init__(self, setup: FlumeSetup, controller: TailwaterController | None) -> None:
         self.setup = setup
         self.controller = controller
@@ -506,11 +511,6 @@ class FlumeProbe:
             self.eta_n[ok] += 1
             self._add_fluxes(sim)
 
-    # window sums of jd.column_fluxes (a class default: a probe restored from an older
-    # checkpoint has none yet)
-    flux_sums: dict[str, np.ndarray] | None = None
-    flux_n: int = 0
-
     def _add_fluxes(self, sim: Simulation) -> None:
         p = sim.p
         fl = jd.column_fluxes(p.x, p.u, sim.pressure(), p.rho, p.kind, sim.s.mass, self.edges)
@@ -523,7 +523,8 @@ class FlumeProbe:
     def flux_profile(self) -> dict[str, np.ndarray]:
         """Window means per column: ``q`` [m^2/s], ``momentum`` (momentum flux with the
         pressure, per unit width and density) [m^3/s^2] and ``beta`` (momentum coefficient,
-        1 for a uniform velocity profile); NaN where no sample or no flow."""
+        1 for a uniform velocity profile). All NaN without a sample in the window; else
+        ``momentum`` is NaN in a column that was never wet and ``beta`` where q = 0."""
         m = self.xc.size
         if not self.flux_n or self.flux_sums is None:
             return {k: np.full(m, np.nan) for k in ("q", "momentum", "beta")}

@@ -538,8 +538,9 @@ def column_fluxes(x: ArrayLike, u: ArrayLike, p: ArrayLike, rho: ArrayLike, kind
     Column k holds the FLUID particles with ``x_edges[k] <= x < x_edges[k+1]`` (width w_k).
     With ``V_j = m_j / rho_j`` the sums discretise the column integrals:
 
-    - ``volume_depth = sum V_j / w`` [m] (clear-water depth above the lowest particle row's
-      bed, as :meth:`sph.flume.FlumeProbe.volume_depth`),
+    - ``volume_depth = sum V_j / w`` [m] (the clear-water depth of the column's fluid, from
+      the particles' volumes; :meth:`sph.flume.FlumeProbe.volume_depth` counts dx^2 each
+      and adds the bed level instead),
     - ``discharge q = sum V_j u_j / w`` [m^2/s],
     - ``momentum_u = sum V_j u_j^2 / w`` [m^3/s^2] (the flux of momentum carried by the flow),
     - ``momentum = momentum_u + sum V_j p_j / (rho_j w)`` [m^3/s^2]: the momentum flux with

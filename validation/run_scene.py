@@ -235,10 +235,7 @@ def _write_sph_files(out: Path, res: Any, summary: dict[str, Any]) -> None:
     with atomic_open(out / "profile.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["x_m", "eta_mean_m", "bed_m", "q_m2_s", "momentum_m3_s2", "beta"])
-        pr = res.profile
-        nan = np.full(len(pr["x"]), np.nan)
-        cols = [pr["x"], pr["eta"], pr["bed"]] + [pr.get(k, nan) for k in
-                                                   ("q", "momentum", "beta")]
+        cols = [res.profile[k] for k in ("x", "eta", "bed", "q", "momentum", "beta")]
         for row in zip(*cols, strict=True):
             w.writerow(["" if not math.isfinite(v) else f"{v:.6g}" for v in row])
     if res.fields:
