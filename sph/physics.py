@@ -51,6 +51,8 @@ INFLOW = 3  # open-boundary buffer particles: neighbours like fluid, velocity im
 OUTFLOW = 4  # by their acceleration, which is written as zero, like a boundary particle's)
 INACTIVE = 5  # parked particles of the recycling pool: skipped entirely
 GAMMA = 7.0
+N_ROWS = 11  # rows of the gathered-neighbour buffer (gather_neighbours)
+ROW_F = 10  # its row of kernel-gradient factors (pair_grad_factors)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -113,14 +115,41 @@ def neighbour_list(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: i
     return m
 
 
+@njit(cache=True, error_model="numpy")
+def list_capacity(cell_start: np.ndarray, reach: int) -> int:
+    """A bound on any particle's neighbour count: its candidates lie in (2 reach + 1)^2 cells,
+    so that many times the fullest cell's count (a serial loop: an array expression inside a
+    parallel kernel would be a parallel region of its own)."""
+    fullest = 0
+    for c in range(cell_start.shape[0] - 1):
+        fullest = max(fullest, cell_start[c + 1] - cell_start[c])
+    return (2 * reach + 1) ** 2 * fullest
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def find_neighbours(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: int,
+                    work: np.ndarray, kind: np.ndarray, skip: int, radius2: float,
+                    cell_start: np.ndarray, ncx: int, ncy: int, period_x: float,
+                    periodic: bool, reach: int) -> int:
+    """:func:`neighbour_list`, with the solver's own grid (cells of h: reach 2, not periodic)
+    passed as constants: the inlined stencil loop compiles tighter (the pair loop -4 to -7 %,
+    docs/sph.md)."""
+    if reach == 2 and not periodic:
+        return neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                              cell_start, ncx, ncy, period_x, False, 2)
+    return neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                          cell_start, ncx, ncy, period_x, periodic, reach)
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def gather_neighbours(nbr: np.ndarray, m: int, xi: float, yi: float, ui: float, vi: float,
                       work: np.ndarray, kind: np.ndarray, period_x: float, dc_i: float,
                       dc_wall: float, wall_visc: float, buf: np.ndarray) -> None:
     """The state of i's m neighbours ``nbr[:m]`` relative to i, one contiguous row per
-    quantity of ``buf`` (shape (10, >= m)): rx, ry, vx, vy, rho_j, p_j/rho_j^2, m_j/rho_j,
-    the pair's density-diffusion coefficient and its wall-viscosity factor (row 9 is the
-    pair sums' scratch).
+    quantity of ``buf`` (shape (``N_ROWS``, >= m)): rx, ry, vx, vy (v_i - v_j), rho_j,
+    p_j/rho_j^2, m_j/rho_j, the pair's density-diffusion coefficient and its wall-viscosity
+    factor (row 9 is the pair sums' scratch, row ``ROW_F`` the kernel-gradient factors of
+    :func:`pair_grad_factors`).
 
     The indirect loads and the kind-dependent choices happen here, once per pair, so that the
     pair terms (:func:`wendland_pair_sums`) run over plain arrays with no branch, which LLVM
@@ -226,6 +255,68 @@ def _row_max(buf: np.ndarray, row: int, m: int) -> float:
     return out
 
 
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def pair_grad_factors(buf: np.ndarray, m: int, kernel: int, h: float) -> None:
+    """Row ``ROW_F`` of `buf` := F(r_ij) [1/m^4] of each gathered neighbour (rows 0, 1: rx,
+    ry; grad_i W_ij = r_ij F, :func:`sph.kernel.grad_factor`; every listed j has r < 2h).
+
+    The Wendland C2 factor is written out, ``F = -5 alpha_D t^3 / h^4``, t = 1 - q/2, so the
+    loop vectorises; at r = 0 it is the finite limit instead of 0, which every sum using it
+    multiplies by r_ij = 0.
+    """
+    if kernel == WENDLAND_C2:
+        inv_h = 1.0 / h
+        fc = -5.0 * _ALPHA_WENDLAND * inv_h ** 4
+        for t in range(m):
+            rx = buf[0, t]
+            ry = buf[1, t]
+            tt = 1.0 - 0.5 * math.sqrt(rx * rx + ry * ry) * inv_h
+            buf[ROW_F, t] = fc * tt * tt * tt
+        return
+    for t in range(m):
+        rx = buf[0, t]
+        ry = buf[1, t]
+        buf[ROW_F, t] = grad_factor(kernel, math.sqrt(rx * rx + ry * ry), h)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def velocity_gradient(buf: np.ndarray, m: int) -> tuple[float, float, float, float]:
+    """Velocity gradient of i from its gathered neighbours (first-order SPH difference form):
+    ``(grad v)^{ab} = sum_j (m_j/rho_j) (v_j^a - v_i^a) (grad_i W_ij)^b``.
+
+    Uses rows 0, 1 (rx, ry), 2, 3 (v_i - v_j), 6 (m_j/rho_j) and ``ROW_F``
+    (:func:`pair_grad_factors`) of `buf`. Returns du/dx, du/dy, dv/dx, dv/dy [1/s].
+    """
+    gxx = 0.0
+    gxy = 0.0
+    gyx = 0.0
+    gyy = 0.0
+    for t in range(m):
+        f = buf[ROW_F, t] * buf[6, t]
+        du = buf[2, t] * f  # (u_i - u_j) F m_j/rho_j: the sums below take its negative
+        dv = buf[3, t] * f
+        gxx -= du * buf[0, t]
+        gxy -= du * buf[1, t]
+        gyx -= dv * buf[0, t]
+        gyy -= dv * buf[1, t]
+    return gxx, gxy, gyx, gyy
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def store_gradient(vgrad: np.ndarray, i: int, fluid: bool, buf: np.ndarray, m: int,
+                   kernel: int, h: float) -> None:
+    """Row i of `vgrad` := i's velocity gradient from its gathered neighbours (FLUID), else 0."""
+    if not fluid:
+        vgrad[i, :] = 0.0
+        return
+    pair_grad_factors(buf, m, kernel, h)
+    gxx, gxy, gyx, gyy = velocity_gradient(buf, m)
+    vgrad[i, 0] = gxx
+    vgrad[i, 1] = gxy
+    vgrad[i, 2] = gyx
+    vgrad[i, 3] = gyy
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def store_rates(i: int, fluid: bool, d_rho: float, vmax: float, a_x: float, a_y: float,
                 x_u: float, x_v: float, power: float, drho: np.ndarray, visc_max: np.ndarray,
@@ -252,7 +343,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                  ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
                  visc_max: np.ndarray, power_visc: np.ndarray, work: np.ndarray,
                  wall_visc: float = 1.0, wall_delta: float = 1.0, hydro_x: float = 0.0,
-                 hydro_y: float = 0.0) -> None:
+                 hydro_y: float = 0.0, vgrad: np.ndarray | None = None) -> None:
     """Rates of change of every particle (arrays sorted by cell).
 
     Parameters
@@ -311,6 +402,11 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         (Fourtakas et al. 2019, to first order in p/B), so that water at rest does not
         diffuse, also where the kernel is truncated (free surface, walls left out). 0 and 0:
         Molteni & Colagrossi (2009).
+    vgrad : ndarray of float64, shape (n, 4), optional
+        Written if given: the velocity gradient du/dx, du/dy, dv/dx, dv/dy [1/s] of each
+        FLUID particle over the same neighbours (:func:`velocity_gradient`; 0 for the other
+        kinds), for the SPS closure (:func:`sph.sps.stress_from_gradient`), which then needs
+        no neighbour search of its own.
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
@@ -319,11 +415,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     dcoef = delta * h * c0 * 2.0
     dcoef_wall = dcoef * wall_delta
     periodic = period_x > 0.0
-    # a particle's candidates lie in (2 reach + 1)^2 cells: that many times the fullest cell
-    # bounds its neighbour list (a serial loop: an array expression would be a parallel region)
-    fullest = 0
-    for c in range(cell_start.shape[0] - 1):
-        fullest = max(fullest, cell_start[c + 1] - cell_start[c])
+    cap = list_capacity(cell_start, reach)
     # the neighbours' state row by row (parameter `work`); i's own is read from the arrays
     for i in prange(n):
         work[i, 0] = x[i]
@@ -335,8 +427,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         work[i, 6] = vol[i]
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         # one per work item: no sharing between threads
-        nbr = np.empty((2 * reach + 1) ** 2 * fullest, np.int64)
-        buf = np.empty((10, nbr.shape[0]))  # the gathered neighbours (Wendland fast path)
+        nbr = np.empty(cap, np.int64)
+        buf = np.empty((N_ROWS, cap))  # the gathered neighbours
         for i in range(b * PAIR_BLOCK, min(n, (b + 1) * PAIR_BLOCK)):
             xi = x[i]
             yi = y[i]
@@ -353,6 +445,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                 xu[i] = 0.0
                 xv[i] = 0.0
                 power_visc[i] = 0.0
+                if vgrad is not None:
+                    vgrad[i, :] = 0.0
                 continue
             # kinds of j that i skips, as a bit mask: repulsive and inactive always, boundary
             # too for a boundary i (between two boundary particles v_ij = 0: only density
@@ -362,14 +456,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             dc_i = dcoef_wall if kind[i] == BOUNDARY else dcoef
             cx, cy = cell_coords(xi, yi, xmin, ymin, cell, ncx, ncy)
             # pass 1: the neighbour list
-            if reach == 2 and not periodic:
-                # the solver's grid (cells of h), with the reach a constant: the inlined
-                # stencil loop compiles tighter (the pair loop -4 to -7 %, docs/sph.md)
-                m = neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
-                                   cell_start, ncx, ncy, period_x, False, 2)
-            else:
-                m = neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
-                                   cell_start, ncx, ncy, period_x, periodic, reach)
+            m = find_neighbours(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                                cell_start, ncx, ncy, period_x, periodic, reach)
             if kernel == WENDLAND_C2:
                 # pass 2: gather the neighbours, then the pair sums over plain arrays
                 gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
@@ -380,6 +468,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                 store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
                             mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
                             power_visc)
+                if vgrad is not None:
+                    store_gradient(vgrad, i, fluid, buf, m, kernel, h)
                 continue
             # pass 2, any kernel: the pair terms (rx, ry recomputed: cheaper than storing them)
             d_rho = 0.0
@@ -431,3 +521,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
                         mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
                         power_visc)
+            if vgrad is not None:
+                if fluid:  # the general kernel's path gathers only for the gradient
+                    gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
+                                      dcoef_wall, wall_visc, buf)
+                store_gradient(vgrad, i, fluid, buf, m, kernel, h)

@@ -47,7 +47,7 @@ from sph.physics import (
     pressure_terms,
 )
 from sph.repulsive import repulsive_forces
-from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress
+from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress_from_gradient
 from sph.wall_pressure import extrapolate_wall_pressure
 
 if TYPE_CHECKING:
@@ -279,6 +279,10 @@ class Simulation:
         callback drives the flow.
     """
 
+    # SPS: the velocity gradient the pair loop sums, shape (n, 4) [1/s]; empty without SPS
+    # (a class default: a checkpoint written before the fused SPS loop has none)
+    vgrad: np.ndarray = np.zeros((0, 4))
+
     def __init__(self, particles: Particles, scheme: Scheme, domain: Domain,
                  callbacks: list[Callback] | None = None, threads: int | None = None,
                  boundaries: list[StepBoundary] | None = None,
@@ -343,6 +347,7 @@ class Simulation:
         self.fluid = particles.kind == FLUID
         self.tau = np.zeros((3, n))  # SPS stress over density: xx, xy, yy [m^2/s^2]
         self.nu_t = np.zeros(n)  # SPS eddy viscosity [m^2/s]
+        self.vgrad = np.zeros((n if scheme.sps else 0, 4))
         self.masses = np.full(n, scheme.mass)  # the MLS filter takes per-particle masses
         self.rho_filtered = np.zeros(n)
         self.used_shepard = np.zeros(n, np.int8)
@@ -383,13 +388,16 @@ class Simulation:
                                       g.ymin, g.cell, g.ncx, g.ncy, self.p_arr, rho)
             p.rho[wall] = rho[wall]
         pressure_terms(rho, self.p_arr, s.mass, self.pr2, self.vol)
+        if s.sps and self.vgrad.shape[0] != p.n:
+            self.vgrad = np.zeros((p.n, 4))  # a run restored from a checkpoint without it
         interactions(p.x, p.y, u, v, rho, self.pr2, self.vol, p.kind, s.mass, s.h, self.kernel,
                      s.c0,
                      s.alpha, s.delta, s.eps_xsph, s.nu0, self.domain.period_x,
                      s.gravity[0], s.gravity[1],
                      self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
                      self.ax, self.ay, self.xu, self.xv, self.visc, self.power, self.work,
-                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1])
+                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1],
+                     self.vgrad if s.sps else None)
         if self.repulsive:
             repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
                              s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
@@ -399,12 +407,11 @@ class Simulation:
         if s.sps:
             txx, txy, tyy = self.tau
             period = self.domain.period_x
-            sps_stress(p.x, p.y, u, v, rho, p.kind, s.mass, s.h, self.kernel, s.dx,
-                       CS_SMAGORINSKY, CI_BLIN, period, self.search.cell_start, g.xmin, g.ymin,
-                       g.cell, g.ncx, g.ncy, txx, txy, tyy, self.nu_t)
+            sps_stress_from_gradient(self.vgrad, p.kind, s.dx, CS_SMAGORINSKY, CI_BLIN, txx,
+                                     txy, tyy, self.nu_t)
             add_sps_acceleration(p.x, p.y, rho, p.kind, s.mass, s.h, self.kernel, period,
                                  self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy,
-                                 txx, txy, tyy, self.ax, self.ay)
+                                 txx, txy, tyy, self.ax, self.ay, self.work)
 
     def _filter_density(self) -> None:
         """MLS density filter on the current (sorted) state; Shepard where MLS is singular."""

@@ -145,8 +145,17 @@ def _wait_for_checkpoint(proc: subprocess.Popen, folder: Path) -> dict:
     pytest.fail("no checkpoint within 600 s")
 
 
-def test_sigkill_then_resume_gives_the_uninterrupted_result(tmp_path, capsys):
-    """A real SIGKILL of a child process (no handler runs), then --resume in a new process."""
+def test_sigkill_then_resume_gives_the_uninterrupted_result(tmp_path):
+    """A real SIGKILL of a child process (no handler runs), then --resume in a new process.
+
+    Every run here is a child process that loads the kernels from Numba's cache, which a
+    short run fills first: a process that compiles the pair loop itself rounds it
+    differently in the last bit (tests/regression/test_compile_determinism.py), and a
+    killed child that compiled while this process had loaded the cache, or the reverse,
+    failed the exact comparison on a fresh clone (1 ulp in the front at 0.04 s).
+    """
+    warm = _spawn([*DAMBREAK_ARGS, "--t-end", "0.001"])
+    assert warm.communicate(timeout=900) and warm.returncode == 0
     out = tmp_path / "run"
     # 2 s of simulated time is about 16 000 steps: far from done at the first checkpoint
     proc = _spawn([*DAMBREAK_ARGS, "--t-end", "2.0", "--out", str(out),
@@ -162,8 +171,10 @@ def test_sigkill_then_resume_gives_the_uninterrupted_result(tmp_path, capsys):
     assert resumed.returncode == 0, stderr
     got = json.loads(stdout)
     # the reference writes snapshots too: their times are where steps land
-    assert main([*DAMBREAK_ARGS, "--t-end", "2.0", "--out", str(tmp_path / "ref")]) == 0
-    ref = json.loads(capsys.readouterr().out)
+    reference = _spawn([*DAMBREAK_ARGS, "--t-end", "2.0", "--out", str(tmp_path / "ref")])
+    ref_out, ref_err = reference.communicate(timeout=900)
+    assert reference.returncode == 0, ref_err
+    ref = json.loads(ref_out)
     assert got["n_steps"] == ref["n_steps"] and got["t_end"] == ref["t_end"]
     assert got["front"] == ref["front"] and got["energy"] == ref["energy"]
     # the resumed run wrote the summary and went on with the snapshots of the killed one

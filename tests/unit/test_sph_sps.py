@@ -114,11 +114,13 @@ def run_compiled(search: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
     n = x.shape[0]
     txx, txy, tyy, nut = (np.full(n, np.nan) for _ in range(4))
     sps.sps_stress(x, y, u, v, rho, kind, MASS, h, kernel, DX, CS, CI, period,
-                   search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, txx, txy, tyy, nut)
+                   search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, txx, txy, tyy, nut,
+                   np.full((n, 8), np.nan))
     ax = np.zeros(n) if ax0 is None else ax0.copy()
     ay = np.zeros(n) if ay0 is None else ay0.copy()
     sps.add_sps_acceleration(x, y, rho, kind, MASS, h, kernel, period, search.cell_start,
-                             g.xmin, g.ymin, g.cell, g.ncx, g.ncy, txx, txy, tyy, ax, ay)
+                             g.xmin, g.ymin, g.cell, g.ncx, g.ncy, txx, txy, tyy, ax, ay,
+                             np.full((n, 8), np.nan))
     return {"txx": txx, "txy": txy, "tyy": tyy, "nu_t": nut, "ax": ax, "ay": ay}
 
 
@@ -185,6 +187,64 @@ def test_matches_brute_force(name: str, seed: int) -> None:
     check_acc(res, acc, a0x, a0y)
     assert np.all(res["ax"][~fluid] == a0x[~fluid]) and np.all(res["ay"][~fluid] == a0y[~fluid])
     assert np.abs(acc[0][fluid]).max() > 0.0
+
+
+@pytest.mark.parametrize("name", sorted(KINDS))
+@pytest.mark.parametrize("period", [0.0, 0.22])
+def test_gradient_from_the_pair_loop(name: str, period: float) -> None:
+    """The solver's path: interactions sums the velocity gradient over its own neighbour list
+    (`vgrad`), sps_stress_from_gradient turns it into the stress. Gradient and stress against
+    the O(n^2) reference (wall particles: 0), and the same as sps_stress to round-off."""
+    kernel = KINDS[name]
+    x, y, u, v, rho, kind = random_set(7)
+    grid = CellGrid(0.0, 0.0, 0.22 / 8, 8, 8) if period else CellGrid.covering(
+        0.0, 0.22, 0.0, 0.22, 2.0 * H)
+    search = sort_set(grid, x, y, u, v, rho, kind)
+    n = x.shape[0]
+    vgrad = np.full((n, 4), np.nan)
+    out = [np.full(n, np.nan) for _ in range(7)]
+    ph.interactions(x, y, u, v, rho, np.zeros(n), MASS / rho, kind, MASS, H, kernel, 30.0,
+                    0.01, 0.1, 0.5, 0.0, period, 0.0, -9.81, search.cell_start, grid.xmin,
+                    grid.ymin, grid.cell, grid.ncx, grid.ncy, *out, np.zeros((n, 8)), 1.0, 1.0,
+                    0.0, 0.0, vgrad)
+    ref = ref_stress(x, y, u, v, rho, kind, kernel=kernel, period=period)
+    fluid = kind == ph.FLUID
+    assert np.all(vgrad[~fluid] == 0.0)
+    for col, k in enumerate(("xx", "xy", "yx", "yy")):
+        err = np.abs(vgrad[fluid, col] - ref["grad"][k][fluid])
+        assert np.all(err <= RTOL * ref["scale"][fluid] + 1e-300), k
+    res = {k: np.full(n, np.nan) for k in ("txx", "txy", "tyy", "nu_t")}
+    sps.sps_stress_from_gradient(vgrad, kind, DX, CS, CI, res["txx"], res["txy"], res["tyy"],
+                                 res["nu_t"])
+    check_stress(res, ref)
+    direct = run_compiled(search, x, y, u, v, rho, kind, kernel=kernel, period=period)
+    for k in res:
+        np.testing.assert_allclose(res[k], direct[k], rtol=1e-9,
+                                   atol=1e-12 * np.abs(direct[k]).max())
+
+
+@pytest.mark.parametrize("skipped", [ph.REPULSIVE, ph.INACTIVE])
+def test_skips_repulsive_and_parked_neighbours(skipped: int) -> None:
+    """Repulsive wall and parked particles take no part in the sums, as in every pair loop:
+    the result on a set with some turned into them equals the reference on the set without
+    them (which differs from the reference that keeps them)."""
+    x, y, u, v, rho, kind = random_set(4, boundary=False)
+    kind[::7] = skipped
+    grid = CellGrid.covering(0.0, 0.22, 0.0, 0.22, 2.0 * H)
+    search = sort_set(grid, x, y, u, v, rho, kind)
+    res = run_compiled(search, x, y, u, v, rho, kind, kernel=WENDLAND_C2)
+    keep = kind != skipped
+    sub = [a[keep] for a in (x, y, u, v, rho, kind)]
+    ref = ref_stress(*sub, kernel=WENDLAND_C2)
+    picked = {k: a[keep] for k, a in res.items()}
+    check_stress(picked, ref)
+    acc = ref_acc(*sub[:2], sub[4], sub[5], picked["txx"], picked["txy"], picked["tyy"],
+                  kernel=WENDLAND_C2)
+    check_acc(picked, acc, np.zeros(keep.sum()), np.zeros(keep.sum()))
+    # the kept-in reference (skipped kinds carry no stress but count in the gradient) differs
+    full = ref_stress(x, y, u, v, rho, np.where(keep, kind, ph.BOUNDARY).astype(np.int8),
+                      kernel=WENDLAND_C2)
+    assert np.abs(full["txx"][keep] - ref["txx"]).max() > 1e-3 * np.abs(ref["txx"]).max()
 
 
 @pytest.mark.parametrize("name", sorted(KINDS))
@@ -332,10 +392,10 @@ def case():
     h, m = 0.026, 1000.0 * 0.02 ** 2
     sps.sps_stress(x, y, u, v, rho, kind, m, h, WENDLAND_C2, 0.02, sps.CS_SMAGORINSKY,
                    sps.CI_BLIN, 0.3, s.cell_start, grid.xmin, grid.ymin, grid.cell, grid.ncx,
-                   grid.ncy, out["txx"], out["txy"], out["tyy"], out["nu_t"])
+                   grid.ncy, out["txx"], out["txy"], out["tyy"], out["nu_t"], np.zeros((n, 8)))
     sps.add_sps_acceleration(x, y, rho, kind, m, h, WENDLAND_C2, 0.3, s.cell_start, grid.xmin,
                              grid.ymin, grid.cell, grid.ncx, grid.ncy, out["txx"], out["txy"],
-                             out["tyy"], out["ax"], out["ay"])
+                             out["tyy"], out["ax"], out["ay"], np.zeros((n, 8)))
     res = {k: a.tolist() for k, a in out.items()}
     res["disabled"] = bool(numba.config.DISABLE_JIT)
     return res
@@ -358,3 +418,26 @@ def test_disable_jit_matches(plain_and_jit) -> None:
         scale = np.abs(b).max()
         assert scale > 0.0, k
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * scale, err_msg=k)
+
+
+def test_a_run_without_the_gradient_buffer_allocates_it() -> None:
+    """A Simulation restored from a checkpoint written before the fused SPS loop has no
+    ``vgrad`` of its own: it falls back to the empty class default, and the first force
+    evaluation allocates it; the run is then the same as one that had it from the start."""
+    from sph.dambreak import DamBreak
+    from sph.simulation import Simulation
+
+    runs = []
+    for drop in (False, True):
+        parts, scheme, dom = DamBreak(a=0.2, dx=0.02, viscosity="sps").build()
+        sim = Simulation(parts, scheme, dom, threads=1)
+        if drop:
+            del sim.__dict__["vgrad"]
+            assert sim.vgrad.shape == (0, 4)
+        sim.run(0.005)
+        assert sim.vgrad.shape == (sim.p.n, 4)
+        runs.append((sim.stats.n_steps, sim.p.x.copy(), sim.p.u.copy(), sim.nu_t.copy()))
+    assert runs[0][0] == runs[1][0] > 0
+    for a, b in zip(runs[0][1:], runs[1][1:], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert np.any(runs[1][3] > 0.0)  # the SPS stress was on: eddy viscosity somewhere
