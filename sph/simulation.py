@@ -279,8 +279,9 @@ class Simulation:
         callback drives the flow.
     """
 
-    # SPS: the velocity gradient the pair loop sums, shape (n, 4) [1/s]; empty without SPS
-    # (a class default: a checkpoint written before the fused SPS loop has none)
+    # SPS: the velocity gradient the pair loop sums, shape (n, 4) [1/s]; empty until the
+    # first SPS force evaluation allocates it (a class default, so that a run restored from a
+    # checkpoint written before the fused SPS loop gets it the same way)
     vgrad: np.ndarray = np.zeros((0, 4))
 
     def __init__(self, particles: Particles, scheme: Scheme, domain: Domain,
@@ -347,7 +348,6 @@ class Simulation:
         self.fluid = particles.kind == FLUID
         self.tau = np.zeros((3, n))  # SPS stress over density: xx, xy, yy [m^2/s^2]
         self.nu_t = np.zeros(n)  # SPS eddy viscosity [m^2/s]
-        self.vgrad = np.zeros((n if scheme.sps else 0, 4))
         self.masses = np.full(n, scheme.mass)  # the MLS filter takes per-particle masses
         self.rho_filtered = np.zeros(n)
         self.used_shepard = np.zeros(n, np.int8)
@@ -389,7 +389,7 @@ class Simulation:
             p.rho[wall] = rho[wall]
         pressure_terms(rho, self.p_arr, s.mass, self.pr2, self.vol)
         if s.sps and self.vgrad.shape[0] != p.n:
-            self.vgrad = np.zeros((p.n, 4))  # a run restored from a checkpoint without it
+            self.vgrad = np.zeros((p.n, 4))
         interactions(p.x, p.y, u, v, rho, self.pr2, self.vol, p.kind, s.mass, s.h, self.kernel,
                      s.c0,
                      s.alpha, s.delta, s.eps_xsph, s.nu0, self.domain.period_x,

@@ -155,7 +155,8 @@ def test_sigkill_then_resume_gives_the_uninterrupted_result(tmp_path):
     failed the exact comparison on a fresh clone (1 ulp in the front at 0.04 s).
     """
     warm = _spawn([*DAMBREAK_ARGS, "--t-end", "0.001"])
-    assert warm.communicate(timeout=900) and warm.returncode == 0
+    _, warm_err = warm.communicate(timeout=900)
+    assert warm.returncode == 0, warm_err
     out = tmp_path / "run"
     # 2 s of simulated time is about 16 000 steps: far from done at the first checkpoint
     proc = _spawn([*DAMBREAK_ARGS, "--t-end", "2.0", "--out", str(out),

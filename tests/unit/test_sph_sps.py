@@ -422,8 +422,9 @@ def test_disable_jit_matches(plain_and_jit) -> None:
 
 def test_a_run_without_the_gradient_buffer_allocates_it() -> None:
     """A Simulation restored from a checkpoint written before the fused SPS loop has no
-    ``vgrad`` of its own: it falls back to the empty class default, and the first force
-    evaluation allocates it; the run is then the same as one that had it from the start."""
+    ``vgrad`` in its state: it falls back to the empty class default, and the first force
+    evaluation allocates it; the run is then the same as one whose buffer was allocated (and
+    left in its state) before it started."""
     from sph.dambreak import DamBreak
     from sph.simulation import Simulation
 
@@ -432,8 +433,9 @@ def test_a_run_without_the_gradient_buffer_allocates_it() -> None:
         parts, scheme, dom = DamBreak(a=0.2, dx=0.02, viscosity="sps").build()
         sim = Simulation(parts, scheme, dom, threads=1)
         if drop:
-            del sim.__dict__["vgrad"]
-            assert sim.vgrad.shape == (0, 4)
+            assert "vgrad" not in sim.__dict__ and sim.vgrad.shape == (0, 4)
+        else:
+            sim.vgrad = np.zeros((sim.p.n, 4))
         sim.run(0.005)
         assert sim.vgrad.shape == (sim.p.n, 4)
         runs.append((sim.stats.n_steps, sim.p.x.copy(), sim.p.u.copy(), sim.nu_t.copy()))
