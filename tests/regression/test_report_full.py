@@ -1,0 +1,105 @@
+"""The full report's plan end to end at tiny sizes: the suites only the full report runs (the
+corrugated F1 ladder, the SPH still-water tank and dam break) and the files and sections they
+add are written, so a full report does not fail at its end after hours of runs.
+
+The suites shared with the quick report keep the quick parameters and are read from the quick
+report's cache (built once per session by tests/regression/test_report.py), so this costs the
+tiny runs only: the corrugated suite at 3 particles per y1 for 0.4 s with a one-point ladder,
+the tank at its full dx = 0.05 m (2 s), the dam break at a/10.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import re
+import shutil
+from pathlib import Path
+from typing import Any
+
+import pytest
+from test_report import quick_report
+
+from validation import report as rp
+
+# the full-only parts at sizes that run in seconds (results not judged: the files are)
+TINY_CORRUGATED = {"particles_per_y1": 3, "t_end": 0.4, "average": 0.2,
+                   "ladder": {"F1": [4.0], "particles_per_y1": 3, "t_end": 0.4,
+                              "average": 0.2}}
+TINY = {"sph_dambreak": {"dx_over_a": [0.1]}}  # the tank keeps its full dx (2 s of CPU)
+
+
+def tiny_full_plan(original):
+    def plan(suite_name: str = "quick", log: bool = False) -> list[rp.Suite]:
+        assert suite_name == "full"
+        quick = {s.name: s.params for s in original("quick", log=log)}
+        out = []
+        for s in original("full", log=log):
+            if s.name == "corrugated":
+                params = s.params | TINY_CORRUGATED
+            elif s.name in TINY:
+                params = TINY[s.name]
+            else:
+                params = quick.get(s.name, s.params)
+            out.append(dataclasses.replace(s, params=params))
+        return out
+    return plan
+
+
+@pytest.fixture(scope="module")
+def full_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    quick_out, _ = quick_report(tmp_path_factory)
+    out = tmp_path_factory.mktemp("full_report")
+    shutil.copytree(quick_out / "cache", out / "cache")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rp, "suite_plan", tiny_full_plan(rp.suite_plan))
+        paths = rp.write_report(out, "full")
+    assert paths[-1].name == "report.html"
+    return out, json.loads((out / "report.json").read_text())
+
+
+def test_full_plan_has_the_full_only_suites():
+    names = [s.name for s in rp.suite_plan("full")]
+    assert {"sph_hydrostatic", "sph_dambreak"} <= set(names)
+    assert "ladder" in {s.name: s for s in rp.suite_plan("full")}["corrugated"].params
+    # the tiny plan keeps every suite of the full one, in its order
+    assert [s.name for s in tiny_full_plan(rp.suite_plan)("full")] == names
+
+
+def test_shared_suites_come_from_the_quick_cache(full_report):
+    _, data = full_report
+    runs = data["suite_runs"]
+    assert data["suite"] == "full"
+    ran = {n for n, r in runs.items() if not r["cached"]}
+    assert ran == {"corrugated", "sph_hydrostatic", "sph_dambreak"}
+
+
+def test_full_only_files_are_written(full_report):
+    out, data = full_report
+    for name in ("sph_dambreak.png", "corrugated_ladder.csv", "report.md", "report.html"):
+        assert (out / name).stat().st_size > 0, name
+    with open(out / "corrugated_ladder.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    # one ladder point per bed
+    assert sorted(r["bed"] for r in rows) == sorted(
+        {r["bed"] for r in data["corrugated"]["ladder"]})
+    assert len(rows) == len(data["corrugated"]["ladder"]) == 4
+
+
+def test_full_only_sections_are_in_the_pages(full_report):
+    out, data = full_report
+    html = (out / "report.html").read_text(encoding="utf-8")
+    md = (out / "report.md").read_text(encoding="utf-8")
+    images = set(re.findall(r"""<img[^>]*src=['"]([^'"]+)['"]""", html))
+    assert "sph_dambreak.png" in images
+    for img in images:
+        assert (out / img).is_file(), img  # every image the page names exists
+    assert "Suite full" in md
+    # the tank and the dam break have a headline line each, with their numbers
+    dam = [ln for ln in md.splitlines() if "dam break" in ln.lower() and "SPH" in ln]
+    assert dam, md
+    hs = data["sph_hydrostatic"]
+    assert hs["dx"] == 0.05 and math.isfinite(hs["v_max_over_c"])
+    assert [r["dx_over_a"] for r in data["sph_dambreak"]] == [0.1]
