@@ -25,9 +25,9 @@ pytestmark = pytest.mark.slow
 # (beta2 1.7), the section's depth read 10-15 % low, the toe swung by 0.2 m under the
 # controller and roller water thickened the measured inflow (y1 0.143 m). With the closure the
 # 8 s run at 10 per y1 read, over 2.5-4 s: y2 -2.3 %, E_L/E1 +1.2 points, toe std 0.03 m,
-# y1 0.100 m; over 4-8 s: y2 -2.9 %. The y2 margin is thin: the shortfall does not shrink
-# from 5 to 10 per y1 (-3.0 % and -2.9 % over the last 6 and 4 s), so it is the model's, not
-# the resolution's.
+# y1 0.100 m; over 4-8 s: y2 -2.9 %. The y2 margin is thin at this resolution: the full
+# report's accuracy suite (same 4 s / 1.5 s window) read -2.8, -2.2 and -0.86 % at 5, 10 and
+# 20 per y1, so the shortfall closes with resolution, slowly below 10 per y1 (docs/flume.md).
 
 
 @pytest.fixture(scope="module")
