@@ -52,6 +52,7 @@ __all__ = [
     "roller_length",
     "specific_energy",
     "subcritical_depth",
+    "subcritical_root",
     "velocity_from_froude",
 ]
 
@@ -388,15 +389,17 @@ def subcritical_depth(m: ArrayLike, q: ArrayLike, g: ArrayLike = GRAVITY) -> Flo
                 f"{m_min.ravel()[i]!r} m^2 for q = {q_a.ravel()[i]!r} m^2/s: no stream "
                 f"carries it")
         if scalar:  # the outlet calls this every step: no array machinery on one value
-            return _subcritical_root(float(m_a), float(k))
-        return np.vectorize(_subcritical_root, otypes=[np.float64])(m_a, k)
+            return subcritical_root(float(m_a), float(k))
+        return np.vectorize(subcritical_root, otypes=[np.float64])(m_a, k)
 
 
-def _subcritical_root(m: float, k: float) -> float:
+def subcritical_root(m: float, k: float) -> float:
     """The root y >= (k)^(1/3) of ``k/y + y^2/2 = m`` [m] (k = q^2/g [m^3], m [m^2],
-    m >= 1.5 k^(2/3) checked by the caller), by Newton from y = sqrt(2 m), above the root
-    (k/y > 0): f is convex and increasing for y > y_c, so the iterates fall monotonically onto
-    it; at the critical minimum (a double root) they converge linearly, to ~sqrt(eps)."""
+    m >= 1.5 k^(2/3) checked by the caller: no input checks, for a caller that runs it every
+    step; :func:`subcritical_depth` is the checked form), by Newton from y = sqrt(2 m), above
+    the root (k/y > 0): f is convex and increasing for y > y_c, so the iterates fall
+    monotonically onto it; at the critical minimum (a double root) they converge linearly, to
+    ~sqrt(eps)."""
     yc = k ** (1.0 / 3.0)
     y = math.sqrt(2.0 * m)
     for _ in range(200):

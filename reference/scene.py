@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 CONTROL_KINDS: tuple[str, ...] = ("depth", "tailgate", "weir")
-SPH_VISCOSITIES: tuple[str, ...] = ("artificial", "sps", "eddy")
+SPH_VISCOSITIES: tuple[str, ...] = ("artificial", "sps", "eddy", "mixing_length")
 SPH_BOUNDARIES: tuple[str, ...] = ("dynamic", "repulsive")
 DEFAULT_PARTICLES_PER_Y1 = 10.0
 # Bed ends may exceed the channel end by this relative round-off (start + n s, scale-free input).
@@ -678,10 +678,12 @@ class SphNumerics:
         with neither, ``particles_per_y1 = 10``. A reservoir scene needs ``dx``.
     particles_per_y1 : float or None
         Particles across the inflow depth, ``y1 / dx``, >= 1 (scale-free resolution).
-    viscosity : {"artificial", "sps", "eddy"}
+    viscosity : {"artificial", "sps", "eddy", "mixing_length"}
         Artificial viscosity alone; laminar viscosity with the SPS (Smagorinsky) closure; or
         the artificial viscosity with a uniform eddy viscosity ``eddy_coefficient * q`` (the
-        flume only: the closure that mixes the wall jet under the roller, docs/flume.md).
+        flume only: the closure that mixes the wall jet under the roller, docs/flume.md); or
+        the artificial viscosity with the mixing-length eddy viscosity nu_t = l_m^2 |S|
+        (``"mixing_length"``, the flume only; :mod:`sph.closures`).
     boundary : {"dynamic", "repulsive"}
         Dynamic boundary particles (Crespo et al. 2007) or repulsive ones (Monaghan & Kos
         1999, the paper's eq. 20; the solver does not run them yet).

@@ -42,9 +42,10 @@ from reference.hydraulics import (
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
 from sph import jump_diagnostics as jd
 from sph.checkpoint import advance, restore
+from sph.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
 from sph.open_boundary import OUTLET_DEPTHS, OpenBoundaries, TailwaterController
 from sph.particles import Particles, hydrostatic_density
-from sph.physics import FLUID, INACTIVE, INFLOW, OUTFLOW
+from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
 from sph.resources import ParticleEstimate, bed_extras, check_memory
 from sph.simulation import Callback, Domain, Scheme, Simulation
 from sph.walls import distance_to_polyline, polyline_walls
@@ -56,7 +57,7 @@ if TYPE_CHECKING:
 BUFFER_COLUMNS = 4  # inflow buffer width in dx (>= 3 covers 2h = 2.6 dx)
 OUTFLOW_COLUMNS = 4  # outflow buffer length in dx
 WALL_LAYERS = 3
-VISCOSITIES = ("artificial", "sps", "eddy")  # Flume.viscosity
+VISCOSITIES = CLOSURES  # Flume.viscosity (sph.closures)
 EDDY_ON_A_BED = (
     "flume: viscosity = 'eddy' on a corrugated or profiled bed is not validated: at 10 "
     "particles per y1 it braked the stream over the troughs and drove the jump to the gate "
@@ -135,14 +136,20 @@ class Flume:
         single particles torn from the jet reach -11 to -17 % (measured at 5 particles per
         y1) while the flow is sound; a blow-up goes far beyond.
     viscosity : str
-        "artificial", "sps" (laminar nu + SPS turbulence, alpha then 0) or "eddy" (the
-        artificial viscosity plus a uniform eddy viscosity ``eddy_coefficient * q``, free-slip
-        at the bed with ``wall_viscosity = 0``: the closure that mixes the wall jet under the
-        roller, docs/flume.md).
+        The closure (:mod:`sph.closures`): "artificial", "sps" (laminar nu + SPS turbulence,
+        alpha then 0), "eddy" (the artificial viscosity plus a uniform eddy viscosity
+        ``eddy_coefficient * q``, free-slip at the bed with ``wall_viscosity = 0``: the
+        closure that mixes the wall jet under the roller, docs/flume.md) or "mixing_length"
+        (the artificial viscosity plus nu_t = l_m^2 |S| per particle, l_m = min(0.41 d,
+        0.27 H), the 0.27 taken from the smooth bed at F1 = 4: :mod:`sph.closures`).
     eddy_coefficient : float
         Eddy viscosity over the inflow's unit discharge, nu_t / (y1 V1) (scale-free under
         Froude similarity), for ``viscosity = "eddy"``; 0.05 gives nu_t = 0.0198 m^2/s at
         y1 = 0.1 m, F1 = 4.
+    closure_spec : Closure or None
+        A closure object (:mod:`sph.closures`) with coefficients of its own; it replaces the
+        one that ``viscosity``, ``alpha``, ``nu`` and ``eddy_coefficient`` name, and
+        ``viscosity`` is set to its name.
     nu, rho0, g : float
         Kinematic viscosity [m^2/s], density [kg/m^3], gravity [m/s^2].
     pool_fraction : float
@@ -184,8 +191,11 @@ class Flume:
     g: float = 9.81
     pool_fraction: float = 0.3
     outlet_depth: str = "momentum"
+    closure_spec: Closure | None = None
 
     def __post_init__(self) -> None:
+        if self.closure_spec is not None:
+            object.__setattr__(self, "viscosity", self.closure_spec.name)
         for name in ("y1", "v1", "dx", "c0_over_v1", "cfl", "nu", "rho0", "g"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
@@ -234,14 +244,20 @@ class Flume:
         return self.y1_eff * self.v1
 
     @property
+    def closure(self) -> Closure:
+        """The closure object of ``viscosity`` with this flume's coefficients (or
+        ``closure_spec``)."""
+        if self.closure_spec is not None:
+            return self.closure_spec
+        return closure_named(self.viscosity, alpha=self.alpha, nu=self.nu,
+                             eddy_coefficient=self.eddy_coefficient)
+
+    @property
     def laminar_viscosity(self) -> float:
-        """The scheme's laminar (uniform) viscosity [m^2/s]: water's ``nu`` with SPS, the
-        eddy viscosity ``eddy_coefficient * q`` with "eddy", 0 with "artificial"."""
-        if self.viscosity == "sps":
-            return self.nu
-        if self.viscosity == "eddy":
-            return self.eddy_coefficient * self.q
-        return 0.0
+        """The scheme's laminar (uniform) viscosity [m^2/s]: water's ``nu`` with SPS and the
+        mixing length (which adds its eddy viscosity per particle), the eddy viscosity
+        ``eddy_coefficient * q`` with "eddy", 0 with "artificial"."""
+        return self.closure.terms(self.q).nu0
 
     @property
     def froude(self) -> float:
@@ -294,11 +310,10 @@ class Flume:
         return np.zeros_like(x) if self.bed is None else np.asarray(self.bed.elevation(x))
 
     def scheme(self) -> Scheme:
-        """The WCSPH scheme of this flume."""
-        sps = self.viscosity == "sps"
-        return Scheme(dx=self.dx, c0=self.c0, alpha=0.0 if sps else self.alpha,
-                      eps_xsph=self.eps_xsph,
-                      delta=self.delta, nu0=self.laminar_viscosity, sps=sps, cfl=self.cfl,
+        """The WCSPH scheme of this flume (its viscous terms from :attr:`closure`)."""
+        terms = self.closure.terms(self.q)
+        return Scheme(dx=self.dx, c0=self.c0, alpha=terms.alpha, eps_xsph=self.eps_xsph,
+                      delta=self.delta, nu0=terms.nu0, sps=terms.sps, cfl=self.cfl,
                       mls_every=self.mls_every, max_density_error=self.max_density_error,
                       wall_pressure=self.wall_pressure, wall_viscosity=self.wall_viscosity,
                       density_diffusion=self.density_diffusion, wall_delta=self.wall_delta,
@@ -427,7 +442,12 @@ class Flume:
                          np.zeros(n_pool), np.full(n_pool, s.rho0),
                          np.full(n_pool, INACTIVE, np.int8), np.zeros(n_pool, np.int64))
         particles = Particles.concat(water, buffer, bed, gate, pool)
-        return FlumeSetup(self, particles, s, domain, ob, bed_pts)
+        closure = self.closure
+        eddy = None
+        if isinstance(closure, MixingLength):
+            eddy = MixingLengthField(closure, bed_pts, x0, x1, top, dx,
+                                     float(getattr(self.bed, "wavelength", 0.0) or 0.0))
+        return FlumeSetup(self, particles, s, domain, ob, bed_pts, eddy)
 
 
 @dataclass
@@ -440,6 +460,7 @@ class FlumeSetup:
     domain: Domain
     open_boundaries: OpenBoundaries
     bed_points: np.ndarray
+    eddy: MixingLengthField | None = None
 
 
 # --- running and measuring -------------------------------------------------------------------
@@ -453,13 +474,19 @@ class FlumeRun:
     """A flume run's answer: time series, time-averaged measures with +-std, costs.
 
     ``series`` maps names to arrays of shape (k,) sampled every ``sample_every`` [s]:
-    t, x_toe, x_end, y1, y2, E1, E2, EL_over_E1, tailwater, h_out, q2, n_fluid.
+    t, x_toe, x_end, y1, y2, E1, E2, EL_over_E1, tailwater, h_out, q2, n_fluid, and the
+    momentum balance between the y1 and y2 sections: M1, M2 (momentum fluxes, per unit width
+    and density) [m^3/s^2] and bed_force (the drag of the water between them on the bed)
+    [N/m] (:meth:`FlumeProbe.section_momentum`, :meth:`FlumeProbe.bed_drag`).
     ``summary`` holds the JSON-ready answer (SI units; each SPH quantity with a ``_std``).
     ``profile`` holds, per column of width dx (centres ``x`` [m]), the window means of the
     free surface ``eta`` [m] (NaN where never wet), the bed ``bed`` [m], the discharge ``q``
     [m^2/s], the momentum flux ``momentum`` [m^3/s^2] and the momentum coefficient ``beta``
     (:func:`sph.jump_diagnostics.column_fluxes`): where beta is well above 1 the velocity
-    profile is not uniform and the depth is below the one Belanger's balance gives.
+    profile is not uniform and the depth is below the one Belanger's balance gives; and
+    ``u_surface`` [m/s], the mean horizontal velocity of the surface layer (the fluid within
+    1.5 dx below the instantaneous surface, :func:`sph.jump_diagnostics.surface_velocity`;
+    NaN where never sampled), negative in the roller's reverse flow.
     ``depth_history`` is the clear-water depth [m] of every column (centres
     ``profile["x"]``) at every sample, shape (k, m): the measurements can be re-read from it.
     """
@@ -479,6 +506,14 @@ class FlumeProbe:
     # restored from a checkpoint written before they existed has none yet)
     flux_sums: dict[str, np.ndarray] | None = None
     flux_n: int = 0
+    # the same for the window's surface-layer velocity per column (sums and sample counts),
+    # the window's samples of the surface and of that velocity (the batch spread of the mean
+    # lengths) and the ids of the bed's boundary particles (found at the first sample)
+    us_sum: np.ndarray | None = None
+    us_n: np.ndarray | None = None
+    window_eta: list[np.ndarray] | None = None
+    window_us: list[np.ndarray] | None = None
+    bed_ids: np.ndarray | None = None
 
     def __init__(self, setup: FlumeSetup, controller: TailwaterController | None) -> None:
         self.setup = setup
@@ -535,7 +570,8 @@ class FlumeProbe:
         # column's count is +-1 particle, +-dx; blobs of roller water falling onto the jet
         # are outliers a mean would keep)
         dmed = median_filter(dvol, size=2 * self.persist + 1, mode="nearest")
-        m = jd.jump_measures((xc, dmed), max(x1, 2.0 * fl.dx), self.x2, fl.q, g=fl.g)
+        x1 = max(x1, 2.0 * fl.dx)
+        m = jd.jump_measures((xc, dmed), x1, self.x2, fl.q, g=fl.g)
         if self.controller is not None:
             self.controller.update(sim.t, loc.x_toe)
         ob = self.setup.open_boundaries
@@ -544,12 +580,15 @@ class FlumeProbe:
             "E1": m.E1, "E2": m.E2, "EL_over_E1": m.EL_over_E1, "tailwater": ob.tailwater,
             "h_out": ob.h_out, "q2": float(np.atleast_1d(flow["discharge"])[0]),
             "n_fluid": float(np.count_nonzero(p.kind == FLUID)),
+            "M1": self.band_momentum(sim, pres, x1, fl.y1_eff),
+            "bed_force": self.bed_drag(sim, pres, x1, self.x2),
         } | self.section_momentum(sim, pres))
         if sim.t >= self.average_from:
             ok = np.isfinite(prof.eta)
             self.eta_sum[ok] += prof.eta[ok]
             self.eta_n[ok] += 1
             self._add_fluxes(sim, pres)
+            self._add_surface(sim, prof.eta)
 
     def section_momentum(self, sim: Simulation, pres: np.ndarray | None = None
                          ) -> dict[str, float]:
@@ -599,6 +638,119 @@ class FlumeProbe:
                             np.nan)
         return {"q": q, "momentum": np.where(mean["volume_depth"] > 0, mean["momentum"],
                                              np.nan), "beta": beta}
+
+    def band_momentum(self, sim: Simulation, pres: np.ndarray, x: float, width: float
+                      ) -> float:
+        """Momentum flux with the pressure, per unit width and density [m^3/s^2], of the
+        fluid in a band `width` [m] wide centred on the section `x` [m] (cut at the inlet,
+        x = 0), as ``M2`` of :meth:`section_momentum`; the y1 section's ``M1`` uses a band
+        one y1 wide. `pres`: the particles' pressures [Pa], shape (n,)."""
+        p = sim.p
+        band = np.array([max(x - 0.5 * width, 0.0), x + 0.5 * width])
+        cf = jd.column_fluxes(p.x, p.u, pres, p.rho, p.kind, sim.s.mass, band)
+        return float(cf["momentum"][0])
+
+    def bed_particles(self, sim: Simulation) -> np.ndarray:
+        """Mask of the bed's boundary particles in the simulation's (sorted) arrays, shape (n,).
+
+        The flume's BOUNDARY particles are the bed's (layers behind the bed polyline,
+        ``setup.bed_points``) and the gate plate's (behind x = 0, from the lip at y1 up): a
+        boundary particle belongs to the bed when it lies nearer the bed polyline than the
+        gate's face (the ray x = 0, y >= y1). The nearest bed particle is (k + 1/2) dx behind
+        the bed, the nearest gate particle dx/2 behind the gate and at least y1 >= 3 dx above
+        the bed, so the rule has a margin of dx or more either way. Found once (boundary
+        particles neither move nor change their ids) and kept as ids.
+        """
+        p = sim.p
+        wall = p.kind == BOUNDARY
+        if self.bed_ids is None:
+            fl = self.setup.flume
+            b = np.flatnonzero(wall)
+            d_bed = distance_to_polyline(p.x[b], p.y[b], self.setup.bed_points)
+            d_gate = np.hypot(p.x[b], np.maximum(fl.y1_eff - p.y[b], 0.0))
+            self.bed_ids = np.sort(p.ids[b[d_bed < d_gate]])
+        return wall & np.isin(p.ids, self.bed_ids)
+
+    def bed_drag(self, sim: Simulation, pres: np.ndarray, x_lo: float, x_hi: float) -> float:
+        """Drag [N/m] of the water between the sections `x_lo` and `x_hi` [m] on the bed.
+
+        Minus the x-force the bed's boundary particles (:meth:`bed_particles`) exert on the
+        FLUID particles with ``x_lo <= x < x_hi``, from the solver's own pair terms
+        (:func:`sph.jump_diagnostics.wall_force`: pressure, and the artificial and laminar
+        viscosity scaled by the scheme's ``wall_viscosity``; the SPS stress of a wall pair,
+        with ``sps`` on, is not included). Positive when the bed holds the water back. NaN
+        when no fluid lies between the sections. `pres`: pressures [Pa], shape (n,).
+
+        On a flat bed it is not zero even when free-slip: the bed particles carry a share
+        of the pressure gradient of the first rows of water (their part of each kernel's
+        second moment), so a bed pressure rising by dp between the sections gives a drag
+        dp delta, delta = 0.217 dx at h = 1.3 dx (tests/unit/test_jump_diagnostics.py::
+        test_wall_force_on_a_flat_bed; 20.9 N/m against 22.3 on the initial state of the
+        F1 = 4 flume at 4 particles per y1, 8.4 against 8.9 at 10). The water-water pair
+        forces across the two sections lack the same share, so it is no loss of the
+        jump's momentum: the momentum fluxes of :func:`sph.jump_diagnostics.column_fluxes`
+        (each particle's own pressure) do not see it, and in a steady window
+        ``eps_momentum`` should fall short of ``eps`` by about 2 delta (y2 - y1) / y1^2 on a
+        smooth bed (0.46 at 4 particles per y1, F1 = 4; not yet measured).
+        """
+        p, s = sim.p, sim.s
+        reach = 2.0 * s.h
+        f = (p.kind == FLUID) & (p.x >= x_lo) & (p.x < x_hi)
+        if not np.any(f):
+            return math.nan
+        b = self.bed_particles(sim) & (p.x >= x_lo - reach) & (p.x < x_hi + reach)
+        nu_p = getattr(sim, "nu_p", None)
+        # a per-particle viscosity (the mixing-length closure) when the simulation has one
+        per_particle = (getattr(sim, "eddy", None) is not None and nu_p is not None
+                        and nu_p.shape[0] == p.n)
+        nu = nu_p[f] if per_particle else s.nu0
+        fx, _ = jd.wall_force(
+            {"x": p.x[f], "y": p.y[f], "u": p.u[f], "v": p.v[f], "rho": p.rho[f],
+             "p": pres[f]},
+            {"x": p.x[b], "y": p.y[b], "u": p.u[b], "v": p.v[b], "rho": p.rho[b],
+             "p": pres[b]},
+            s.mass, s.h, c0=s.c0, alpha=s.alpha, nu=nu, wall_viscosity=s.wall_viscosity,
+            kernel=sim.kernel)
+        return -fx
+
+    def _add_surface(self, sim: Simulation, eta: np.ndarray) -> None:
+        p = sim.p
+        m = self.xc.size
+        us = jd.surface_velocity(p.x, p.y, p.u, p.kind, self.edges, eta,
+                                 jd.SURFACE_BAND_DX * self.setup.flume.dx)
+        if self.us_sum is None or self.us_n is None:
+            self.us_sum, self.us_n = np.zeros(m), np.zeros(m)
+        if self.window_eta is None or self.window_us is None:
+            self.window_eta, self.window_us = [], []
+        ok = np.isfinite(us)
+        self.us_sum[ok] += us[ok]
+        self.us_n[ok] += 1
+        self.window_eta.append(np.array(eta, dtype=float))
+        self.window_us.append(us)
+
+    def surface_profile(self) -> dict[str, np.ndarray]:
+        """Window means per column: ``eta`` [m], the free surface (NaN where never wet), and
+        ``u_surface`` [m/s], the surface-layer velocity (NaN where never sampled)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            eta = np.where(self.eta_n > 0, self.eta_sum / np.maximum(self.eta_n, 1), np.nan)
+        us = np.full(self.xc.size, np.nan)
+        if self.us_sum is not None and self.us_n is not None:
+            np.divide(self.us_sum, self.us_n, out=us, where=self.us_n > 0)
+        return {"eta": eta, "u_surface": us}
+
+    def surface_batches(self) -> dict[str, np.ndarray] | None:
+        """The window's samples in floor(sqrt N) consecutive batches (as
+        :func:`sph.jump_diagnostics.time_statistics` batches a series): the batch means of
+        ``eta`` and ``u_surface`` per column, shape (n_batches, m) each (NaN where a column
+        has no sample in a batch); None with fewer than 4 samples (2 batches)."""
+        if not self.window_eta or not self.window_us:
+            return None
+        n = len(self.window_eta)
+        nb = math.isqrt(n)
+        if nb < 2:
+            return None
+        return {k: _batch_means(np.array(v), nb)
+                for k, v in (("eta", self.window_eta), ("u_surface", self.window_us))}
 
 
 def run_flume(flume: Flume, t_end: float | None = None, average: float | None = None,
@@ -667,7 +819,7 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     if snapshots is not None:
         callbacks.append(Callback(snapshot_every or 10 * sample_every, snapshots))
     sim = Simulation(setup.particles, setup.scheme, setup.domain, callbacks=callbacks,
-                     threads=threads, boundaries=[ob])
+                     threads=threads, boundaries=[ob], eddy=setup.eddy)
     return _advance_flume(sim, flume, setup, probe, t_end, average, progress, fields,
                           checkpoint)
 
@@ -682,7 +834,9 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
     stats = sim.stats
     # rows sampled before a restored run gained a measure (an older checkpoint) read NaN
     series = {k: np.array([r.get(k, math.nan) for r in probe.rows]) for k in probe.rows[-1]}
-    summary = summarise(flume, series, t_end - average, t_end)
+    profile = {"x": probe.xc} | probe.surface_profile()
+    summary = summarise(flume, series, t_end - average, t_end, profile,
+                        probe.surface_batches(), reach_end=probe.x2)
     summary.update(ob.mass_balance(sim))
     n_active = int(np.count_nonzero(sim.p.kind != INACTIVE))
     summary.update({
@@ -694,12 +848,10 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
         "viscosity": flume.viscosity, "laminar_viscosity": flume.laminar_viscosity,
         "controller": flume.hold_toe,
     })
-    with np.errstate(invalid="ignore", divide="ignore"):
-        eta = np.where(probe.eta_n > 0, probe.eta_sum / np.maximum(probe.eta_n, 1), np.nan)
     grids = final_fields(sim, flume, setup) if fields else {}
     return FlumeRun(flume, series, summary,
-                    {"x": probe.xc, "eta": eta, "bed": flume.bed_z(probe.xc)}
-                    | probe.flux_profile(), grids, np.array(probe.depths))
+                    profile | {"bed": flume.bed_z(probe.xc)} | probe.flux_profile(), grids,
+                    np.array(probe.depths))
 
 
 def final_fields(sim: Simulation, flume: Flume, setup: FlumeSetup) -> dict[str, np.ndarray]:
@@ -722,13 +874,76 @@ def final_fields(sim: Simulation, flume: Flume, setup: FlumeSetup) -> dict[str, 
     return {"x": xg, "y": yg, "vorticity": omega, "u": u_g, "v": v_g}
 
 
-def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float,
-              t1: float) -> dict[str, float | int | bool | str | None]:
-    """Time averages (+- std) of the measured series over [t0, t1] [s] and derived figures."""
+JUMP_LENGTH_DEFINITION = (
+    "time-averaged surface: from the mean toe to the first x from which the window-mean "
+    f"surface stays within {100 * jd.LEVEL_BAND:g} % of y2 with |slope| <= {jd.LEVEL_SLOPE:g} "
+    f"(least squares over {jd.LEVEL_BASE_Y2:g} y2) up to the y2 section")
+RISE_LENGTH_DEFINITION = (
+    "time-averaged surface: from the mean toe to the first x where the window-mean depth "
+    f"reaches {100 * (1 - jd.LEVEL_BAND):g} % of its largest value downstream of the toe "
+    "(the end of the rise; it needs no level tail, which a corrugated bed's drag does not "
+    "leave)")
+ROLLER_LENGTH_DEFINITION = (
+    "time-averaged surface velocity: from the mean toe to the surface stagnation point, where "
+    f"the window-mean u of the fluid within {jd.SURFACE_BAND_DX:g} dx below the surface turns "
+    "positive for good up to the y2 section")
+
+
+def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float, t1: float,
+              profile: dict[str, np.ndarray] | None = None,
+              batches: dict[str, np.ndarray] | None = None,
+              reach_end: float | None = None) -> dict[str, float | int | bool | str | None]:
+    """Time averages (+- std) of the measured series over [t0, t1] [s] and derived figures.
+
+    Parameters
+    ----------
+    flume : Flume
+        The flume.
+    series : dict of ndarray, shape (k,) each
+        The probe's series (:class:`FlumeRun`); a series an older checkpoint lacks is left
+        out of the summary.
+    t0, t1 : float
+        Averaging window [s].
+    profile : dict of ndarray, shape (m,) each, optional
+        Window means per column: ``x`` [m], ``eta`` [m], ``u_surface`` [m/s]
+        (:meth:`FlumeProbe.surface_profile`), for the lengths of the mean jump; without it
+        they are NaN with a reason.
+    batches : dict of ndarray, shape (n_batches, m) each, optional
+        Batch means of ``eta`` and ``u_surface`` (:meth:`FlumeProbe.surface_batches`): the
+        ``_std`` of those lengths is their spread over the batches (NaN without).
+    reach_end : float, optional
+        End [m] of the reach the lengths are measured in (default: the whole profile). The
+        flume's is the y2 section: downstream of it the outlet draws the mean surface down
+        (by 1.1 % of y2 with a slope of -0.012 to -0.018 over the last y2 in the CI-size
+        flume), which is no part of the jump.
+
+    Returns
+    -------
+    dict
+        Means and ``_std`` of the series, and: ``jump_length`` [m] (Hager's L_j on the mean
+        surface, :func:`sph.jump_diagnostics.levelling_point`, with
+        ``jump_length_definition`` and ``jump_length_reason``, '' when found),
+        ``rise_length`` [m] (toe to the end of the mean surface's rise,
+        :func:`sph.jump_diagnostics.rise_end`: found also where the surface never levels
+        out, on a corrugated bed; with its ``_definition`` and ``_reason``),
+        ``jump_length_instantaneous`` [m] (the time mean of x_end - x_toe of each sample,
+        x_end where the depth first reaches 0.95 y2), ``roller_length`` [m] (toe to the
+        surface stagnation point of the mean flow, :func:`sph.jump_diagnostics.
+        stagnation_point`, with ``roller_length_definition`` and ``roller_length_reason``),
+        ``bed_force`` [N/m] (the bed's drag between the y1 and y2 sections), and the bed
+        shear coefficient three ways, each over rho0 g y1^2 / 2 with the measured y1:
+        ``eps`` from ``bed_force``, ``eps_momentum`` from rho0 (M1 - M2), and
+        ``eps_momentum_defect`` = 1 - Y^2 + 2 F1^2 (1 - 1/Y), Y = y2 / y1 (Belanger's balance
+        with a bed shear force, Rajaratnam 1965, from the depths alone; d eps / d y2 is
+        -2 Y / y1 + 2 F1^2 / (Y^2 y1), -93 per m at y1 = 0.1 m, F1 = 4, so a quarter row of
+        y2 at 4 particles per y1 moves it by 0.6). ``eps`` includes the bed particles' share
+        of the water's pressure gradient, which is no momentum loss
+        (:meth:`FlumeProbe.bed_drag`).
+    """
     t = series["t"]
     out: dict[str, float | int | bool | str | None] = {}
     for key in ("y1", "y2", "x_toe", "E1", "E2", "EL_over_E1", "tailwater", "q2",
-                "y2_momentum", "beta2", "M2"):
+                "y2_momentum", "beta2", "M2", "M1", "bed_force"):
         if key not in series:  # a run restored from a checkpoint older than the measure
             continue
         st = jd.time_statistics(t, series[key], t0, t1)
@@ -738,7 +953,8 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float,
             out[f"{key}_sem"] = st.sem
     length = series["x_end"] - series["x_toe"]
     st = jd.time_statistics(t, length, t0, t1)
-    out["jump_length"], out["jump_length_std"] = st.mean, st.std
+    out["jump_length_instantaneous"], out["jump_length_instantaneous_std"] = st.mean, st.std
+    out.update(_mean_lengths(out, profile, batches, reach_end))
     q = flume.q
     y1 = float(out["y1"])  # type: ignore[arg-type]
     if y1 > 0:
@@ -767,7 +983,88 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float,
     in_window = (t >= t0) & (t <= t1)
     toe = series["x_toe"][in_window]
     out["toe_missing_fraction"] = float(np.mean(~np.isfinite(toe))) if toe.size else 1.0
+    out.update(_shear_coefficients(flume, out, series, t0, t1))
     return out
+
+
+def _batch_means(samples: np.ndarray, n_batches: int) -> np.ndarray:
+    """Means over `n_batches` consecutive batches of the rows of `samples` (shape (N, m)),
+    column by column over the finite entries (NaN where a batch has none), shape
+    (n_batches, m)."""
+    out = np.full((n_batches, samples.shape[1]), np.nan)
+    for b, rows in enumerate(np.array_split(np.arange(samples.shape[0]), n_batches)):
+        a = samples[rows]
+        ok = np.isfinite(a)
+        n = ok.sum(axis=0)
+        np.divide(np.where(ok, a, 0.0).sum(axis=0), n, out=out[b], where=n > 0)
+    return out
+
+
+def _mean_lengths(out: dict[str, float | int | bool | str | None],
+                  profile: dict[str, np.ndarray] | None,
+                  batches: dict[str, np.ndarray] | None,
+                  reach_end: float | None) -> dict[str, float | str]:
+    """Jump and roller length of the window-mean flow (:func:`summarise`), with the spread of
+    each over the batch means (std, NaN with fewer than 2 batches giving one)."""
+    x_toe = float(out.get("x_toe", math.nan))  # type: ignore[arg-type]
+    y2 = float(out.get("y2", math.nan))  # type: ignore[arg-type]
+    res: dict[str, float | str] = {"jump_length_definition": JUMP_LENGTH_DEFINITION,
+                                   "rise_length_definition": RISE_LENGTH_DEFINITION,
+                                   "roller_length_definition": ROLLER_LENGTH_DEFINITION}
+    x = np.asarray(profile["x"]) if profile is not None else np.zeros(0)
+    keep = x <= (math.inf if reach_end is None else reach_end)
+
+    def jump(eta: np.ndarray) -> jd.MeanLength:
+        # depths above the upstream bed (the crest level on a corrugated bed), as y2's
+        return jd.levelling_point(x[keep], eta[keep], 0.0, x_toe, y2)
+
+    def rise(eta: np.ndarray) -> jd.MeanLength:
+        return jd.rise_end(x[keep], eta[keep], 0.0, x_toe)
+
+    def roller(us: np.ndarray) -> jd.MeanLength:
+        return jd.stagnation_point(x[keep], us[keep], x_toe)
+
+    for key, measure, field in (("jump_length", jump, "eta"), ("rise_length", rise, "eta"),
+                                ("roller_length", roller, "u_surface")):
+        if profile is None or field not in profile:
+            mean = jd.MeanLength(math.nan, math.nan, False, "no time-averaged profile")
+        else:
+            mean = measure(profile[field])
+        spread = math.nan
+        if batches is not None and field in batches and profile is not None:
+            vals = np.array([measure(row).length for row in batches[field]])
+            vals = vals[np.isfinite(vals)]
+            if vals.size >= 2:
+                spread = float(np.std(vals, ddof=1))
+        res.update({key: mean.length, f"{key}_std": spread, f"{key}_reason": mean.reason})
+    return res
+
+
+def _shear_coefficients(flume: Flume, out: dict[str, float | int | bool | str | None],
+                        series: dict[str, np.ndarray], t0: float,
+                        t1: float) -> dict[str, float]:
+    """The bed shear coefficient eps = F / (rho0 g y1^2 / 2) (:func:`summarise`) from the
+    bed force, from the momentum fluxes and from Belanger's balance of the depths."""
+    nan = math.nan
+    y1 = float(out.get("y1", nan))  # type: ignore[arg-type]
+    y2 = float(out.get("y2", nan))  # type: ignore[arg-type]
+    f1 = float(out.get("F1", nan))  # type: ignore[arg-type]
+    res = dict.fromkeys(("eps", "eps_std", "eps_momentum", "eps_momentum_std",
+                         "eps_momentum_defect"), nan)
+    if not y1 > 0.0:
+        return res
+    norm = 0.5 * flume.rho0 * flume.g * y1 * y1  # [N/m]
+    if "bed_force" in out:
+        res["eps"] = float(out["bed_force"]) / norm  # type: ignore[arg-type]
+        res["eps_std"] = float(out["bed_force_std"]) / norm  # type: ignore[arg-type]
+    if "M1" in series and "M2" in series:
+        st = jd.time_statistics(series["t"], series["M1"] - series["M2"], t0, t1)
+        res["eps_momentum"] = flume.rho0 * st.mean / norm
+        res["eps_momentum_std"] = flume.rho0 * st.std / norm
+    if y2 > 0.0 and math.isfinite(f1):
+        ratio = y2 / y1
+        res["eps_momentum_defect"] = 1.0 - ratio ** 2 + 2.0 * f1 ** 2 * (1.0 - 1.0 / ratio)
+    return res
 
 
 def flume_from_case(case: Case, **overrides: object) -> Flume:

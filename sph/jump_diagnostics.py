@@ -37,7 +37,17 @@ Choices (each is a keyword argument with the default below):
   mid-depth crossing); pass ``fraction=0.5`` to compare toe positions with it.
 * Jump end (:func:`jump_end`): the first x downstream of the toe where the depth reaches
   ``END_FRACTION y2 = 0.95 y2``; ``roller_length = x_end - x_toe`` (surface-profile roller
-  length, cf. :func:`reference.hydraulics.roller_length`).
+  length, cf. :func:`reference.hydraulics.roller_length`). That is a per-state measure: a
+  roller crest reaches 0.95 y2 long before the surface levels out.
+* Lengths of the time-averaged jump, as the literature measures them: the jump length
+  (:func:`levelling_point`) from the mean toe to the first x from which the mean surface
+  stays within ``LEVEL_BAND = 2 %`` of y2 with a slope below ``LEVEL_SLOPE = 0.02`` (fitted
+  over y2/2) up to the end of the reach; the roller length (:func:`stagnation_point`) from the
+  mean toe to the surface stagnation point (Hager, Bremen & Kawagoshi 1990), where the mean
+  velocity of the surface layer (:func:`surface_velocity`, ``SURFACE_BAND_DX = 1.5`` dx thick)
+  turns from reverse to forward for good.
+* Bed force (:func:`wall_force`): the force of wall particles on fluid particles from the
+  solver's own pair terms (pressure, and the viscous terms scaled by ``wall_viscosity``).
 * Steady state (:func:`steady_window`): drift of a trailing window = difference of the means of
   its two halves; the state is steady from the start of the earliest window after which *every*
   full trailing window has ``|mean_2 - mean_1| <= max(rel_tol |mean|, abs_tol)``.
@@ -57,6 +67,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
 from reference.errors import HydraulicInputError
 from reference.hydraulics import (
@@ -65,9 +76,17 @@ from reference.hydraulics import (
     critical_depth,
     froude_number,
     specific_energy,
-    subcritical_depth,
+    subcritical_root,
 )
-from sph.kernel import WENDLAND_C2, grad_factor, kernel_w, smoothing_length
+from sph.kernel import (
+    _ALPHA_CUBIC,
+    _ALPHA_WENDLAND,
+    CUBIC_SPLINE,
+    WENDLAND_C2,
+    grad_factor,
+    kernel_w,
+    smoothing_length,
+)
 from sph.neighbours import CellGrid, NeighbourSearch
 from sph.physics import FLUID
 
@@ -75,6 +94,7 @@ __all__ = [
     "DepthProfile",
     "JumpLocation",
     "JumpMeasures",
+    "MeanLength",
     "SpecificEnergySeries",
     "SteadyWindow",
     "TimeStatistics",
@@ -85,13 +105,19 @@ __all__ = [
     "free_surface",
     "jump_end",
     "jump_measures",
+    "levelling_point",
+    "rise_end",
+    "local_slope",
     "locate_jump",
     "section_flow",
+    "stagnation_point",
     "steady_window",
+    "surface_velocity",
     "time_average",
     "time_statistics",
     "toe_position",
     "vorticity_grid",
+    "wall_force",
 ]
 
 MIN_NEIGHBOURS: int = 5  # spray filter: fewer fluid neighbours within 2h = spray (docstring)
@@ -103,6 +129,10 @@ DET_TOL: float = 0.01  # |det M| / (M_00 M_11) below this: gradient undefined (N
 BAND_DX: float = 1.0  # bed-shear band: the first particle row (rows centred at dx/2, 3dx/2)
 NU_WATER: float = 1.0e-6  # kinematic viscosity of water at 20 C [m^2/s]
 MIN_HALF_SAMPLES: int = 3  # finite samples each half-window needs in steady_window
+LEVEL_BAND: float = 0.02  # levelled: mean depth within 2 % of y2 (levelling_point) ...
+LEVEL_SLOPE: float = 0.02  # ... and |mean surface slope| <= 0.02 ...
+LEVEL_BASE_Y2: float = 0.5  # ... the slope fitted over y2 / 2
+SURFACE_BAND_DX: float = 1.5  # surface layer: within 1.5 dx below the surface
 
 BedLike = Callable[[NDArray[np.float64]], ArrayLike] | float | tuple[ArrayLike, ArrayLike]
 Datum = str | float
@@ -603,9 +633,12 @@ def uniform_stream_depth(momentum: float, discharge: float, g: float = GRAVITY) 
     NaN where no stream carries it (M below the critical stream's 1.5 g y_c^2, or not finite:
     a surge passing, water flowing back)."""
     m = momentum / g
-    if not m >= 1.5 * (discharge * discharge / g) ** (2.0 / 3.0) or not m > 0.0:
+    k = discharge * discharge / g
+    if not m >= 1.5 * k ** (2.0 / 3.0) or not m > 0.0:
         return math.nan
-    return float(subcritical_depth(m, discharge, g))
+    # the checks of subcritical_depth are made above (the outlet calls this every step, where
+    # the checked form cost 0.5 ms a call); the same root to the last bit
+    return subcritical_root(m, k)
 
 
 def _profile_xy(x_centres: ArrayLike, depth_: ArrayLike) -> tuple[NDArray[np.float64],
@@ -1406,3 +1439,439 @@ class SpecificEnergySeries:
     def statistics(self, t0: float, t1: float | None = None) -> dict[str, TimeStatistics]:
         """:func:`time_statistics` of every quantity over ``[t0, t1]``."""
         return {k: time_statistics(self.t, self.values(k), t0, t1) for k in self._FIELDS}
+
+
+# --- lengths of the time-averaged jump; force of the bed on the water --------------------------
+
+
+@dataclass(frozen=True)
+class MeanLength:
+    """A length measured on a time-averaged profile, from the toe to an end point.
+
+    Attributes
+    ----------
+    x_end : float
+        End point [m]; NaN when not found.
+    length : float
+        ``x_end - x_toe`` [m]; NaN when not found.
+    found : bool
+        Whether the end point was found.
+    reason : str
+        Why not ('' when found).
+    """
+
+    x_end: float
+    length: float
+    found: bool
+    reason: str
+
+
+def _not_found(reason: str) -> MeanLength:
+    return MeanLength(math.nan, math.nan, False, reason)
+
+
+def _mean_profile(x: ArrayLike, values: ArrayLike, name: str
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Columns of a window-mean profile that hold a value (NaN: no sample), x increasing."""
+    xc = _increasing(x, "x")
+    v = np.asarray(values, dtype=np.float64)
+    if v.shape != xc.shape:
+        raise HydraulicInputError(f"{name} must have the shape of x {xc.shape}, got {v.shape}")
+    if np.any(np.isinf(v)):
+        raise HydraulicInputError(f"{name} has an infinite entry (NaN marks a column without "
+                                  "samples)")
+    ok = np.isfinite(v)
+    return xc[ok], v[ok]
+
+
+def local_slope(x: ArrayLike, z: ArrayLike, base: float) -> NDArray[np.float64]:
+    """Slope dz/dx of the least-squares line through the points within ``base / 2`` of each x.
+
+    Parameters
+    ----------
+    x : array_like, shape (m,)
+        Abscissae [m], strictly increasing (gaps allowed).
+    z : array_like, shape (m,)
+        Values [m], finite.
+    base : float
+        Width of the fitting window [m], centred on each point (one-sided at the ends).
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        Slopes [-]; exact for a straight line; NaN where the window holds fewer than 2 points.
+    """
+    xa = _increasing(x, "x")
+    za = _array(z, "z", xa.size)
+    half = 0.5 * _scalar(base, "base", "fitting window in m", positive=True)
+    # a hair wider than base/2: points exactly base/2 away on a uniform grid are in
+    reach = half * (1.0 + 1e-9)
+    xm = xa - xa.mean()  # centred: the window sums below then lose few digits
+
+    def csum(a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.concatenate(([0.0], np.cumsum(a)))
+
+    s1, sx, sz, sxx, sxz = (csum(a) for a in (np.ones_like(xm), xm, za, xm * xm, xm * za))
+    lo = np.searchsorted(xa, xa - reach, side="left")
+    hi = np.searchsorted(xa, xa + reach, side="right")
+    n = s1[hi] - s1[lo]
+    mx = (sx[hi] - sx[lo]) / n
+    var = (sxx[hi] - sxx[lo]) - n * mx * mx
+    cov = (sxz[hi] - sxz[lo]) - mx * (sz[hi] - sz[lo])
+    out = np.full(xa.size, np.nan)
+    ok = (n >= 2) & (var > 0.0)
+    out[ok] = cov[ok] / var[ok]
+    return out
+
+
+def rise_end(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float, *,
+             band: float = LEVEL_BAND) -> MeanLength:
+    """End of the rise of the time-averaged surface: the first x past the toe where the mean
+    depth ``eta - datum`` reaches ``(1 - band)`` of its largest value downstream of the toe.
+
+    Unlike :func:`levelling_point` it needs no level tail: on a corrugated bed the bed's drag
+    goes on past the jump and the mean surface falls gently towards the outlet (slopes of
+    -0.02 to -0.03 measured at 5 particles per y1), so it never levels out, while its rise
+    still ends. On a smooth bed with a level tail the two agree to within the band's width
+    of the tail (the rise end reads the first column within 2 % of the maximum).
+
+    Parameters
+    ----------
+    x, eta : array_like, shape (m,)
+        Column centres [m] (strictly increasing) and the mean surface [m] (NaN skipped).
+    datum : float or array_like, shape (m,)
+        Level the depth is measured from [m].
+    x_toe : float
+        Mean toe position [m].
+    band : float, optional
+        Relative depth band, in (0, 1).
+
+    Returns
+    -------
+    MeanLength
+        ``x_end`` (interpolated between columns), ``length = x_end - x_toe``; NaN with the
+        reason when the toe is missing or no column past it is wet.
+    """
+    xc = _increasing(x, "x")
+    dat = np.broadcast_to(np.asarray(datum, dtype=np.float64), xc.shape) \
+        if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
+    if dat.shape != xc.shape:
+        raise HydraulicInputError(f"datum must be a level in m or an array of the shape of x "
+                                  f"{xc.shape}")
+    b = _scalar(band, "band", "relative depth band", positive=True)
+    if not b < 1.0:
+        raise HydraulicInputError(f"band must lie in (0, 1), got {band!r}")
+    _mean_profile(xc, eta, "eta")  # shape and no infinities; NaN: a column never wet
+    d = np.asarray(eta, dtype=np.float64) - dat
+    if not math.isfinite(x_toe):
+        return _not_found("no toe")
+    past = (xc > x_toe) & np.isfinite(d)
+    if not np.any(past):
+        return _not_found("no wet column downstream of the toe")
+    xs, ds = xc[past], d[past]
+    level = (1.0 - b) * float(np.max(ds))
+    i = int(np.flatnonzero(ds >= level)[0])
+    if i == 0:
+        xe = float(xs[0])
+    else:
+        xe = float(xs[i - 1] + (level - ds[i - 1]) * (xs[i] - xs[i - 1]) / (ds[i] - ds[i - 1]))
+    return MeanLength(xe, xe - x_toe, True, "")
+
+
+def levelling_point(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float, y2: float,
+                    *, band: float = LEVEL_BAND, max_slope: float = LEVEL_SLOPE,
+                    slope_base: float | None = None) -> MeanLength:
+    """End of the jump on the time-averaged surface: where it has levelled out at y2.
+
+    The end is the first x past the toe from which, for every column up to the end of the
+    profile (the end of the measuring reach), the mean depth ``d = eta - datum`` stays
+    within ``band y2`` of y2 **and** the mean surface slope stays within ``max_slope``: the
+    levelness ``g = max(|d - y2| / (band y2), |s| / max_slope)`` is <= 1 from there on.
+    ``s`` is the slope of the least-squares line over ``slope_base`` (:func:`local_slope`).
+    The point is interpolated linearly in g between the last column with g > 1 and the next
+    one. A crest that overshoots y2 by more than the band and comes back is therefore not the
+    end (the instantaneous end, :func:`jump_end`, takes the first column reaching 0.95 y2,
+    which a roller crest reaches long before the surface levels out).
+
+    Thresholds (module constants): ``LEVEL_BAND = 0.02`` and ``LEVEL_SLOPE = 0.02``, the
+    slope fitted over ``LEVEL_BASE_Y2 y2 = y2 / 2``. The mean slope across a jump at F1 = 4
+    is (y2 - y1) / L_j = 0.14 (Silvester's L_j): 0.02 is a seventh of it. On a tail that
+    approaches y2 exponentially with an e-folding length w, the deficit is 2 % of y2 where
+    the slope is 0.02 y2 / w, so the two tests bind equally for w = y2, a sixth of a jump at
+    F1 = 4 (L_j ~ 6 y2): the band stops a flat surface at the wrong level (a crest plateau),
+    the slope a surface still rising inside the band. Fitting over y2/2 (n = y2 / (2 dx)
+    columns) damps the noise of a mean of N samples quantised at +-dx/2 to a slope std of
+    1 / (n^1.5 sqrt N): 0.009 at 4 particles per y1 over 13 samples (n = 10), 0.0005 at 10
+    per y1 over 200 (n = 26); it delays the end by up to y2/4.
+
+    Parameters
+    ----------
+    x : array_like, shape (m,)
+        Column centres [m], strictly increasing.
+    eta : array_like, shape (m,)
+        Time-averaged surface elevation [m]; NaN columns (never wet) are skipped.
+    datum : float or array_like, shape (m,)
+        Level [m] the depth is measured from (that of y2: the crest level on a corrugated
+        bed, the bed on a smooth one).
+    x_toe : float
+        Mean toe position [m].
+    y2 : float
+        Downstream depth [m] the surface levels out at (e.g. the mean depth at the y2
+        section).
+    band : float, optional
+        Relative depth band, in (0, 1).
+    max_slope : float, optional
+        Slope bound [-], > 0.
+    slope_base : float, optional
+        Width [m] of the slope fit; default ``LEVEL_BASE_Y2 * y2``.
+
+    Returns
+    -------
+    MeanLength
+        ``x_end`` the levelling point, ``length = x_end - x_toe`` (Hager's jump length
+        measured on the mean surface); NaN with the reason when the surface never levels
+        out before the end of the profile, or ``x_toe``/``y2`` are missing.
+    """
+    xc = _increasing(x, "x")
+    dat = np.broadcast_to(np.asarray(datum, dtype=np.float64), xc.shape) \
+        if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
+    if dat.shape != xc.shape or not np.all(np.isfinite(dat)):
+        raise HydraulicInputError(f"datum must be a finite level in m or an array of the "
+                                  f"shape of x {xc.shape}")
+    b = _scalar(band, "band", "relative depth band", positive=True)
+    if b >= 1.0:
+        raise HydraulicInputError(f"band must lie in (0, 1), got {b!r}")
+    s_max = _scalar(max_slope, "max_slope", "slope bound", positive=True)
+    eta_a = np.asarray(eta, dtype=np.float64)
+    if eta_a.shape != xc.shape:
+        raise HydraulicInputError(f"eta must have the shape of x {xc.shape}, got {eta_a.shape}")
+    xv, dv = _mean_profile(xc, eta_a - dat, "eta")
+    if not (math.isfinite(x_toe) and math.isfinite(y2) and y2 > 0.0):
+        return _not_found(f"no toe or y2 to measure from (x_toe = {x_toe!r}, y2 = {y2!r})")
+    base = LEVEL_BASE_Y2 * y2 if slope_base is None else _scalar(
+        slope_base, "slope_base", "slope fitting window in m", positive=True)
+    if xv.size < 2:
+        return _not_found("fewer than 2 columns of the mean surface hold water")
+    slope = local_slope(xv, dv, base)
+    with np.errstate(invalid="ignore"):
+        g = np.maximum(np.abs(dv - y2) / (b * y2), np.abs(slope) / s_max)
+    g = np.where(np.isfinite(g), g, np.inf)  # no slope (an isolated column): not level
+    past = np.flatnonzero(xv > x_toe)
+    if past.size == 0:
+        return _not_found("no column of the mean surface downstream of the toe")
+    bad = past[g[past] > 1.0]
+    if bad.size == 0:
+        return _not_found("the mean surface is level from the toe on: no rise to measure")
+    f = int(bad[-1])
+    if f == xv.size - 1:
+        what = (f"its depth {dv[f]:.4g} m against y2 = {y2:.4g} m (band {b:g} y2)"
+                if abs(dv[f] - y2) > b * y2 else
+                f"its slope {slope[f]:.3g} (bound {s_max:g})")
+        return _not_found(f"the mean surface has not levelled out at the end of the reach "
+                          f"(x = {xv[f]:.4g} m): {what}")
+    g0, g1 = g[f], g[f + 1]
+    frac = (g0 - 1.0) / (g0 - g1) if math.isfinite(g0) else 1.0
+    x_end = float(xv[f] + frac * (xv[f + 1] - xv[f]))
+    return MeanLength(x_end, x_end - float(x_toe), True, "")
+
+
+def stagnation_point(x: ArrayLike, u_surface: ArrayLike, x_toe: float) -> MeanLength:
+    """End of the roller: the surface stagnation point of the time-averaged flow.
+
+    Hager, Bremen & Kawagoshi (1990) end the roller where the mean surface velocity changes
+    sign. Going downstream from the toe, the mean surface-layer velocity (:func:`surface_
+    velocity`, averaged over the window) is negative in the roller's reverse flow and
+    positive beyond it; the end is the last change from <= 0 to > 0, after which it stays
+    positive up to the end of the profile (so that a mean near zero flickering in sign at
+    the stagnation point gives one answer), linearly interpolated to u = 0.
+
+    Parameters
+    ----------
+    x : array_like, shape (m,)
+        Column centres [m], strictly increasing.
+    u_surface : array_like, shape (m,)
+        Window-mean surface velocity [m/s]; NaN columns (no sample) are skipped.
+    x_toe : float
+        Mean toe position [m].
+
+    Returns
+    -------
+    MeanLength
+        ``x_end`` the stagnation point, ``length = x_end - x_toe`` (the roller length L_r);
+        NaN with the reason when there is no reverse flow past the toe, or it reaches the
+        end of the profile.
+    """
+    xv, uv = _mean_profile(x, u_surface, "u_surface")
+    if not math.isfinite(x_toe):
+        return _not_found(f"no toe to measure from (x_toe = {x_toe!r})")
+    past = np.flatnonzero(xv >= x_toe)
+    back = past[uv[past] <= 0.0]
+    if back.size == 0:
+        return _not_found("no reverse surface flow (mean u <= 0) downstream of the toe: no "
+                          "roller in the mean flow")
+    n = int(back[-1])
+    if n == xv.size - 1:
+        return _not_found(f"the mean surface flow is still reversed at the end of the reach "
+                          f"(x = {xv[n]:.4g} m, u = {uv[n]:.3g} m/s)")
+    u0, u1 = uv[n], uv[n + 1]
+    x_end = float(xv[n] + (-u0) / (u1 - u0) * (xv[n + 1] - xv[n]))
+    return MeanLength(x_end, x_end - float(x_toe), True, "")
+
+
+def surface_velocity(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike,
+                     x_edges: ArrayLike, eta: ArrayLike, band: float) -> NDArray[np.float64]:
+    """Mean horizontal velocity of the surface layer of each column, in one binning pass.
+
+    Column k holds the FLUID particles with ``x_edges[k] <= x < x_edges[k+1]``; its surface
+    layer the ones with ``eta_k - band < y <= eta_k``, ``eta_k`` the column's free surface
+    (:func:`free_surface`: the top particle + dx/2). With ``band = 1.5 dx`` that is the top
+    particle row (0.5 dx below the surface on a lattice; the second row, 1.5 dx below, is
+    just outside) and about half the next in a disordered flow.
+
+    Parameters
+    ----------
+    x, y, u : array_like of float, shape (n,)
+        Positions [m] and horizontal velocities [m/s].
+    kind : array_like of int, shape (n,)
+        Particle kinds; only FLUID particles count.
+    x_edges : array_like, shape (m + 1,)
+        Column edges [m], increasing.
+    eta : array_like, shape (m,)
+        Surface elevation of each column [m]; NaN: no surface (the column gives NaN).
+    band : float
+        Layer thickness [m] below the surface.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        Mean u [m/s] of each column's surface layer; NaN where it holds no particle.
+    """
+    xa = _array(x, "x")
+    n = xa.size
+    ya = _array(y, "y", n)
+    ua = _array(u, "u", n)
+    fluid = _kind(kind, n)
+    edges = _edges(x_edges)
+    m = edges.size - 1
+    surf = np.asarray(eta, dtype=np.float64)
+    if surf.shape != (m,):
+        raise HydraulicInputError(f"eta must have one entry per column ({m}), got shape "
+                                  f"{surf.shape}")
+    w = _scalar(band, "band", "surface layer thickness in m", positive=True)
+    k = np.searchsorted(edges, xa, side="right") - 1
+    ok = fluid & (k >= 0) & (k < m)
+    k = k[ok]
+    top = surf[k]
+    with np.errstate(invalid="ignore"):  # NaN surface: no layer
+        keep = (ya[ok] <= top) & (ya[ok] > top - w)
+    count = np.bincount(k[keep], minlength=m)
+    total = np.bincount(k[keep], weights=ua[ok][keep], minlength=m)
+    out = np.full(m, np.nan)
+    np.divide(total, count, out=out, where=count > 0)
+    return out
+
+
+def _grad_factors(kernel: int, r: NDArray[np.float64], h: float) -> NDArray[np.float64]:
+    """F(r) = (dW/dr) / r [1/m^4] of :func:`sph.kernel.grad_factor`, vectorised (0 at r = 0
+    and outside the support 2h)."""
+    q = r / h
+    if kernel == WENDLAND_C2:
+        t = np.clip(1.0 - 0.5 * q, 0.0, None)
+        f = -5.0 * _ALPHA_WENDLAND / h ** 4 * t ** 3
+    elif kernel == CUBIC_SPLINE:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = _ALPHA_CUBIC / h ** 4 * np.where(
+                q < 1.0, -3.0 + 2.25 * q, -0.75 * np.clip(2.0 - q, 0.0, None) ** 2 / q)
+    else:
+        raise HydraulicInputError(f"kernel must be WENDLAND_C2 ({WENDLAND_C2}) or "
+                                  f"CUBIC_SPLINE ({CUBIC_SPLINE}), got {kernel!r}")
+    return np.where((r > 0.0) & (q < 2.0), f, 0.0)
+
+
+def wall_force(fluid: dict[str, ArrayLike], wall: dict[str, ArrayLike], mass: float, h: float,
+               *, c0: float = 0.0, alpha: float = 0.0, nu: ArrayLike = 0.0,
+               wall_viscosity: float = 0.0, kernel: int = WENDLAND_C2
+               ) -> tuple[float, float]:
+    """Force [N/m] the wall particles exert on a set of fluid particles, by the solver's terms.
+
+    The pair terms of :func:`sph.physics.interactions` for a fluid particle i and a wall
+    particle j within ``2h`` (``r_ij = r_i - r_j``, ``v_ij = v_i - v_j``, ``grad_i W_ij =
+    r_ij F(r_ij)``, one mass m for all), summed over all such pairs::
+
+        f_ij = -m^2 (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij                     pressure
+               + w m^2 alpha c0 min(mu_ij, 0) 2/(rho_i + rho_j) grad_i W_ij     artificial
+               + w m^2 4 nu_i r_ij.grad_i W_ij / ((rho_i + rho_j)(r^2 + eta^2)) v_ij   laminar
+
+    with ``mu_ij = h v_ij.r_ij / (r^2 + eta^2)``, ``eta^2 = 0.01 h^2`` and ``w`` the
+    scheme's ``wall_viscosity``. Every term is antisymmetric in (i, j): called with the roles
+    swapped (and one viscosity) it gives minus the force, that of the fluid on the walls.
+    The drag of the water on the walls is minus the returned force. Pairs are found with
+    :class:`scipy.spatial.cKDTree` (``sparse_distance_matrix``), O(n log n).
+
+    Parameters
+    ----------
+    fluid, wall : dict of array_like
+        The two particle sets: ``x, y, u, v, rho, p`` (positions [m], velocities [m/s],
+        densities [kg/m^3], pressures [Pa]), arrays of shape (n_f,) and (n_w,).
+    mass : float
+        Particle mass [kg/m].
+    h : float
+        Smoothing length [m].
+    c0, alpha : float, optional
+        Speed of sound [m/s] and artificial-viscosity coefficient of the scheme.
+    nu : float or array_like, shape (n_f,), optional
+        Laminar kinematic viscosity [m^2/s] of each fluid particle (the solver uses the fluid
+        particle's own across a wall pair).
+    wall_viscosity : float, optional
+        Factor on the viscous terms of fluid-wall pairs (0: a free-slip wall).
+    kernel : int, optional
+        :data:`sph.kernel.WENDLAND_C2` or :data:`sph.kernel.CUBIC_SPLINE`.
+
+    Returns
+    -------
+    (float, float)
+        ``(F_x, F_y)`` [N/m], the force on the fluid set.
+    """
+    sets = []
+    for name, d in (("fluid", fluid), ("wall", wall)):
+        try:
+            xa = _array(d["x"], f"{name}['x']")
+            n = xa.size
+            arrs = [xa] + [_array(d[k], f"{name}[{k!r}]", n) for k in ("y", "u", "v")]
+            arrs.append(_per_particle(d["rho"], f"{name}['rho']", "density in kg/m^3", n))
+            arrs.append(_array(d["p"], f"{name}['p']", n))
+        except (KeyError, TypeError) as exc:
+            raise HydraulicInputError(f"{name} must map x, y, u, v, rho, p to arrays") from exc
+        sets.append(arrs)
+    (xf, yf, uf, vf, rf, pf), (xw, yw, uw, vw, rw, pw) = sets
+    m = _scalar(mass, "mass", "particle mass in kg/m", positive=True)
+    hh = _scalar(h, "h", "smoothing length in m", positive=True)
+    c = _scalar(c0, "c0", "speed of sound in m/s")
+    a = _scalar(alpha, "alpha", "artificial viscosity coefficient")
+    wv = _scalar(wall_viscosity, "wall_viscosity", "factor on the wall's viscous terms")
+    nu_f = np.full(xf.size, _scalar(nu, "nu", "kinematic viscosity in m^2/s")) \
+        if np.ndim(nu) == 0 else _array(nu, "nu", xf.size)
+    if min(c, a, wv) < 0.0 or np.any(nu_f < 0.0):
+        raise HydraulicInputError("c0, alpha, nu and wall_viscosity must be >= 0")
+    if xf.size == 0 or xw.size == 0:
+        return 0.0, 0.0
+    pairs = cKDTree(np.column_stack([xf, yf])).sparse_distance_matrix(
+        cKDTree(np.column_stack([xw, yw])), 2.0 * hh, output_type="ndarray")
+    i = pairs["i"].astype(np.int64)
+    j = pairs["j"].astype(np.int64)
+    rx = xf[i] - xw[j]
+    ry = yf[i] - yw[j]
+    vx = uf[i] - uw[j]
+    vy = vf[i] - vw[j]
+    r2 = rx * rx + ry * ry
+    f = _grad_factors(kernel, np.sqrt(r2), hh)
+    inv_r2 = 1.0 / (r2 + 0.01 * hh * hh)
+    inv_rhobar = 2.0 / (rf[i] + rw[j])
+    mu = hh * (vx * rx + vy * ry) * inv_r2
+    # per unit m^2: the pressure and artificial terms act along r_ij, the laminar along v_ij
+    along_r = (-(pf[i] / rf[i] ** 2 + pw[j] / rw[j] ** 2)
+               + wv * a * c * np.minimum(mu, 0.0) * inv_rhobar) * f
+    lam = wv * 2.0 * nu_f[i] * r2 * f * inv_r2 * inv_rhobar
+    fx = m * m * float(np.sum(along_r * rx + lam * vx))
+    fy = m * m * float(np.sum(along_r * ry + lam * vy))
+    return fx, fy

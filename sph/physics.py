@@ -10,7 +10,9 @@ Formulation of the source paper (Syamsuri & Bhimadi, eqs. 5-10), per unit depth,
 - Tait EOS     p = B ((rho/rho0)^gamma - 1), B = c0^2 rho0 / gamma, gamma = 7     (eq. 10)
 - XSPH         dx_i/dt = v_i - eps sum_j (m_j / rhobar_ij) v_ij W_ij, eps = 0.5    (eq. 9)
 - optional laminar viscosity (Lo & Shao 2002, the form of DualSPHysics):
-  d v_i/dt += sum_j m_j 4 nu0 r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij
+  d v_i/dt += sum_j m_j 4 nu_ij r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij,
+  nu_ij = nu0, or the mean (nu_i + nu_j) / 2 of per-particle viscosities (an eddy viscosity
+  that varies in space, :mod:`sph.closures`); across a fluid-wall pair nu_ij = nu_i
 - optional density diffusion (Molteni & Colagrossi 2009), delta-SPH:
   d rho_i/dt += delta h c0 sum_j 2 (rho_j - rho_i) r_ji . grad_i W_ij / (r_ij^2 + eta^2) m_j/rho_j
   (r_ji = r_j - r_i: diffusive, a denser neighbour raises rho_i), or the form of Fourtakas
@@ -51,8 +53,9 @@ INFLOW = 3  # open-boundary buffer particles: neighbours like fluid, velocity im
 OUTFLOW = 4  # by their acceleration, which is written as zero, like a boundary particle's)
 INACTIVE = 5  # parked particles of the recycling pool: skipped entirely
 GAMMA = 7.0
-N_ROWS = 11  # rows of the gathered-neighbour buffer (gather_neighbours)
+N_ROWS = 12  # rows of the gathered-neighbour buffer (gather_neighbours)
 ROW_F = 10  # its row of kernel-gradient factors (pair_grad_factors)
+ROW_NU = 11  # its row of pair viscosities nu_ij (gather_neighbours)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -144,12 +147,15 @@ def find_neighbours(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: 
 @njit(cache=True, inline="always", error_model="numpy")
 def gather_neighbours(nbr: np.ndarray, m: int, xi: float, yi: float, ui: float, vi: float,
                       work: np.ndarray, kind: np.ndarray, period_x: float, dc_i: float,
-                      dc_wall: float, wall_visc: float, buf: np.ndarray) -> None:
+                      dc_wall: float, wall_visc: float, buf: np.ndarray, nu_i: float = 0.0
+                      ) -> None:
     """The state of i's m neighbours ``nbr[:m]`` relative to i, one contiguous row per
     quantity of ``buf`` (shape (``N_ROWS``, >= m)): rx, ry, vx, vy (v_i - v_j), rho_j,
     p_j/rho_j^2, m_j/rho_j, the pair's density-diffusion coefficient and its wall-viscosity
     factor (row 9 is the pair sums' scratch, row ``ROW_F`` the kernel-gradient factors of
-    :func:`pair_grad_factors`).
+    :func:`pair_grad_factors`), and in row ``ROW_NU`` the pair viscosity [m^2/s] with the
+    wall factor applied: ``(nu_i + nu_j) / 2`` from `nu_i` and column 7 of `work`, or
+    ``wall_visc nu_i`` across a wall (a wall particle carries no viscosity of its own).
 
     The indirect loads and the kind-dependent choices happen here, once per pair, so that the
     pair terms (:func:`wendland_pair_sums`) run over plain arrays with no branch, which LLVM
@@ -167,12 +173,13 @@ def gather_neighbours(nbr: np.ndarray, m: int, xi: float, yi: float, ui: float, 
         wall = kind[j] == BOUNDARY
         buf[7, t] = dc_wall if wall else dc_i
         buf[8, t] = wall_visc if wall else 1.0
+        buf[ROW_NU, t] = wall_visc * nu_i if wall else 0.5 * (nu_i + work[j, 7])
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: float,
                        mass: float, h: float, c0: float, alpha: float, eps_xsph: float,
-                       nu0: float, eta2: float, hydro_x: float, hydro_y: float
+                       eta2: float, hydro_x: float, hydro_y: float
                        ) -> tuple[float, float, float, float, float, float, float, float]:
     """The pair sums of :func:`interactions` over the gathered neighbours (Wendland C2).
 
@@ -180,7 +187,8 @@ def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: f
     (every listed neighbour, r < 2h) grad_i W = r_ij F, F = -5 alpha_D t^3 / h^4 and
     W = alpha_D t^4 (2q + 1) / h^2, t = 1 - q/2 (:mod:`sph.kernel`). At r = 0 (two particles
     at one point) F is its finite limit instead of 0, but every term it enters is multiplied
-    by r_ij or |r_ij|^2 = 0 there, so the sums are the same.
+    by r_ij or |r_ij|^2 = 0 there, so the sums are the same. The laminar term takes each
+    pair's viscosity from row ``ROW_NU`` (:func:`gather_neighbours`).
 
     Returns
     -------
@@ -211,7 +219,7 @@ def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: f
             buf[9, t] = abs(h * vdotr * inv_r2)
         return d_rho, a_x, a_y, avx, avy, x_u, x_v, _row_max(buf, 9, m)
     av = mass * alpha * c0
-    lam_c = 2.0 * mass * nu0
+    lam_c = 2.0 * mass
     xc = eps_xsph * wc * mass
     for t in range(m):
         rx = buf[0, t]
@@ -236,7 +244,7 @@ def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: f
         inv_rhobar = 2.0 / (rhoi + rhoj)
         visc = av * (mu if mu < 0.0 else 0.0) * inv_rhobar * f * buf[8, t]
         # 0 without laminar viscosity; across a wall pair scaled as the artificial term
-        lam = lam_c * r2 * f * inv_r2 * inv_rhobar * buf[8, t]
+        lam = lam_c * buf[ROW_NU, t] * r2 * f * inv_r2 * inv_rhobar
         avx += visc * rx + lam * vx
         avy += visc * ry + lam * vy
         w = xc * t3 * tt * (2.0 * q + 1.0) * inv_rhobar
@@ -285,15 +293,18 @@ def velocity_gradient(buf: np.ndarray, m: int) -> tuple[float, float, float, flo
     """Velocity gradient of i from its gathered neighbours (first-order SPH difference form):
     ``(grad v)^{ab} = sum_j (m_j/rho_j) (v_j^a - v_i^a) (grad_i W_ij)^b``.
 
-    Uses rows 0, 1 (rx, ry), 2, 3 (v_i - v_j), 6 (m_j/rho_j) and ``ROW_F``
-    (:func:`pair_grad_factors`) of `buf`. Returns du/dx, du/dy, dv/dx, dv/dy [1/s].
+    Uses rows 0, 1 (rx, ry), 2, 3 (v_i - v_j), 6 (m_j/rho_j), 8 (the wall-viscosity factor)
+    and ``ROW_F`` (:func:`pair_grad_factors`) of `buf`. A wall neighbour counts with the
+    factor the viscous terms give it: on a free-slip wall (factor 0) its zero velocity is
+    not a shear, and the difference form stays exact for a uniform stream without it.
+    Returns du/dx, du/dy, dv/dx, dv/dy [1/s].
     """
     gxx = 0.0
     gxy = 0.0
     gyx = 0.0
     gyy = 0.0
     for t in range(m):
-        f = buf[ROW_F, t] * buf[6, t]
+        f = buf[ROW_F, t] * buf[6, t] * buf[8, t]
         du = buf[2, t] * f  # (u_i - u_j) F m_j/rho_j: the sums below take its negative
         dv = buf[3, t] * f
         gxx -= du * buf[0, t]
@@ -344,7 +355,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                  ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
                  visc_max: np.ndarray, power_visc: np.ndarray, work: np.ndarray,
                  wall_visc: float = 1.0, wall_delta: float = 1.0, hydro_x: float = 0.0,
-                 hydro_y: float = 0.0, vgrad: np.ndarray | None = None) -> None:
+                 hydro_y: float = 0.0, vgrad: np.ndarray | None = None,
+                 nu_p: np.ndarray | None = None) -> None:
     """Rates of change of every particle (arrays sorted by cell).
 
     Parameters
@@ -367,7 +379,8 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         coefficients.
     nu0 : float
         Laminar kinematic viscosity [m^2/s] (0 = off), Lo & Shao (2002) form:
-        a_i += sum_j m_j 4 nu0 r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij.
+        a_i += sum_j m_j 4 nu_ij r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij,
+        nu_ij = nu0 unless `nu_p` is given.
     period_x : float
         Period [m] of a periodic x direction (0 = none). The grid must then tile
         [xmin, xmin + period_x) exactly with ncx >= 3 cells, and distances use the nearest
@@ -386,9 +399,9 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     power_visc : ndarray, shape (n,)
         Written: m_i v_i . (viscous acceleration) [W/m], for the energy budget.
     work : ndarray of float64, shape (>= n, 8)
-        Scratch: each particle's x, y, u, v, rho, p/rho^2, m/rho packed in one row (64 bytes,
-        one cache line), so that a neighbour's state is read from one line rather than from
-        seven arrays (docs/sph.md: the pair loop 9-14 % faster).
+        Scratch: each particle's x, y, u, v, rho, p/rho^2, m/rho and viscosity packed in one
+        row (64 bytes, one cache line), so that a neighbour's state is read from one line
+        rather than from eight arrays (docs/sph.md: the pair loop 9-14 % faster).
     wall_visc : float
         Factor on the artificial and laminar viscosity of fluid-wall pairs (1: as between
         fluid particles; 0: a free-slip wall as far as the viscous terms go).
@@ -408,6 +421,10 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         FLUID particle over the same neighbours (:func:`velocity_gradient`; 0 for the other
         kinds), for the SPS closure (:func:`sph.sps.stress_from_gradient`), which then needs
         no neighbour search of its own.
+    nu_p : ndarray of float64, shape (n,), optional
+        Per-particle kinematic viscosity [m^2/s] (laminar plus eddy, :mod:`sph.closures`),
+        used instead of `nu0`: nu_ij = (nu_i + nu_j) / 2 between water particles, nu_i across
+        a fluid-wall pair (times `wall_visc`).
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
@@ -426,6 +443,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         work[i, 4] = rho[i]
         work[i, 5] = pr2[i]
         work[i, 6] = vol[i]
+        work[i, 7] = nu0 if nu_p is None else nu_p[i]
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         # one per work item: no sharing between threads
         nbr = np.empty(cap, np.int64)
@@ -462,9 +480,9 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             if kernel == WENDLAND_C2:
                 # pass 2: gather the neighbours, then the pair sums over plain arrays
                 gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
-                                  dcoef_wall, wall_visc, buf)
+                                  dcoef_wall, wall_visc, buf, work[i, 7])
                 d_rho, a_x, a_y, avx, avy, x_u, x_v, vmax = wendland_pair_sums(
-                    buf, m, fluid, rhoi, pri, mass, h, c0, alpha, eps_xsph, nu0, eta2,
+                    buf, m, fluid, rhoi, pri, mass, h, c0, alpha, eps_xsph, eta2,
                     hydro_x, hydro_y)
                 store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
                             mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
@@ -508,11 +526,14 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                     # viscosity on approaching pairs (mu < 0) only; min() instead of a branch
                     # on the sign of v_ij . r_ij, which is random in a still fluid
                     visc = mass * alpha * c0 * min(mu, 0.0) * inv_rhobar * f  # -Pi_ij m f
-                    wf = wall_visc if kind[j] == BOUNDARY else 1.0
+                    wall = kind[j] == BOUNDARY
+                    wf = wall_visc if wall else 1.0
                     avx += visc * wf * rx
                     avy += visc * wf * ry
-                    if nu0 > 0.0:  # laminar: 1/(rho_i + rho_j) = inv_rhobar / 2
-                        lam = 2.0 * mass * nu0 * r2 * f * inv_r2 * inv_rhobar * wf
+                    # laminar (1/(rho_i + rho_j) = inv_rhobar / 2), as gather_neighbours'
+                    nu_ij = wall_visc * work[i, 7] if wall else 0.5 * (work[i, 7] + work[j, 7])
+                    if nu_ij > 0.0:
+                        lam = 2.0 * mass * nu_ij * r2 * f * inv_r2 * inv_rhobar
                         avx += lam * vx
                         avy += lam * vy
                     w = eps_xsph * kernel_w(kernel, r, h) * mass * inv_rhobar
@@ -524,5 +545,5 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             if vgrad is not None:
                 if fluid:  # the general kernel's path gathers only for the gradient
                     gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
-                                      dcoef_wall, wall_visc, buf)
+                                      dcoef_wall, wall_visc, buf, work[i, 7])
                 store_gradient(vgrad, i, fluid, buf, m, kernel, h)

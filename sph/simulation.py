@@ -52,6 +52,7 @@ from sph.wall_pressure import extrapolate_wall_pressure
 
 if TYPE_CHECKING:
     from sph.checkpoint import Checkpointer
+    from sph.closures import MixingLengthField
 
 #: The energy check's tolerance: the mechanical energy of a closed system
 #: (:meth:`Simulation._mechanical_energy`) may rise above its running minimum by this fraction
@@ -267,6 +268,10 @@ class Simulation:
         Numba threads for this run (default: all).
     boundaries : list of StepBoundary, optional
         Applied every step (open boundaries: inflow, outflow).
+    eddy : MixingLengthField, optional
+        A per-particle eddy viscosity (:mod:`sph.closures`), updated after every force
+        evaluation from the velocity gradient that evaluation summed, and used, lagged by one
+        step, in the next evaluation's laminar term instead of the scheme's uniform ``nu0``.
     check_energy : bool or None
         Stop the run when the mechanical energy (kinetic + potential + elastic of the fluid,
         :meth:`energies`, plus the dynamic walls' elastic energy), evaluated every
@@ -284,11 +289,16 @@ class Simulation:
     # first SPS force evaluation allocates it (a class default, so that a run restored from a
     # checkpoint written before the fused SPS loop gets it the same way)
     vgrad: np.ndarray = np.zeros((0, 4))
+    # a per-particle eddy viscosity (sph.closures.MixingLengthField) and the viscosity it
+    # writes, shape (n,) [m^2/s] (class defaults: a run restored from an older checkpoint)
+    eddy: MixingLengthField | None = None
+    nu_p: np.ndarray = np.zeros(0)
 
     def __init__(self, particles: Particles, scheme: Scheme, domain: Domain,
                  callbacks: list[Callback] | None = None, threads: int | None = None,
                  boundaries: list[StepBoundary] | None = None,
-                 check_energy: bool | None = None) -> None:
+                 check_energy: bool | None = None,
+                 eddy: MixingLengthField | None = None) -> None:
         self.p = particles
         self.s = scheme
         self.domain = domain
@@ -349,6 +359,9 @@ class Simulation:
         self.fluid = particles.kind == FLUID
         self.tau = np.zeros((3, n))  # SPS stress over density: xx, xy, yy [m^2/s^2]
         self.nu_t = np.zeros(n)  # SPS eddy viscosity [m^2/s]
+        self.eddy = eddy
+        if eddy is not None:  # the first evaluation sees nu0 alone (no gradient yet)
+            self.nu_p = np.full(n, scheme.nu0)
         self.masses = np.full(n, scheme.mass)  # the MLS filter takes per-particle masses
         self.rho_filtered = np.zeros(n)
         self.used_shepard = np.zeros(n, np.int8)
@@ -372,8 +385,10 @@ class Simulation:
     # -- one force evaluation ---------------------------------------------------------------
     def _sort(self) -> None:
         p = self.p
+        # the lagged per-particle viscosity travels with its particle
+        extra = (self.nu_p,) if self.eddy is not None else ()
         self.search.sort(p.x, p.y, p.u, p.v, p.rho, p.kind, p.ids, p.nx, p.ny, self.ax,
-                         self.ay, self.drho)
+                         self.ay, self.drho, *extra)
         self.fluid = p.kind == FLUID
 
     def _rates(self, u: np.ndarray, v: np.ndarray, rho: np.ndarray) -> None:
@@ -389,7 +404,9 @@ class Simulation:
                                       g.ymin, g.cell, g.ncx, g.ncy, self.p_arr, rho)
             p.rho[wall] = rho[wall]
         pressure_terms(rho, self.p_arr, s.mass, self.pr2, self.vol)
-        if s.sps and self.vgrad.shape[0] != p.n:
+        eddy = self.eddy
+        gradient = s.sps or eddy is not None
+        if gradient and self.vgrad.shape[0] != p.n:
             self.vgrad = np.zeros((p.n, 4))
         interactions(p.x, p.y, u, v, rho, self.pr2, self.vol, p.kind, s.mass, s.h, self.kernel,
                      s.c0,
@@ -398,7 +415,10 @@ class Simulation:
                      self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
                      self.ax, self.ay, self.xu, self.xv, self.visc, self.power, self.work,
                      s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1],
-                     self.vgrad if s.sps else None)
+                     self.vgrad if gradient else None,
+                     self.nu_p if eddy is not None else None)
+        if eddy is not None:
+            eddy.update(p.x, p.y, rho, p.kind, self.vgrad, s.mass, self.nu_p)
         if self.repulsive:
             repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
                              s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
@@ -435,7 +455,8 @@ class Simulation:
         dt_f = math.sqrt(s.h / amax) if amax > 0 else math.inf
         dt_cv = s.h / (s.c0 + vmax)
         # the laminar viscous limit needs no CFL factor: 0.125 h^2/nu already includes one
-        nu = s.nu0 + (float(np.max(self.nu_t)) if s.sps else 0.0)
+        nu = float(np.max(self.nu_p)) if self.eddy is not None else s.nu0
+        nu += float(np.max(self.nu_t)) if s.sps else 0.0
         dt_nu = 0.125 * s.h * s.h / nu if nu > 0 else math.inf
         return min(s.cfl * min(dt_f, dt_cv), dt_nu)
 

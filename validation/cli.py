@@ -344,8 +344,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
     suite_name = args.suite or "quick"
     progress = Progress("report", enabled=None)
     t0 = time.perf_counter()
+    # each suite's start and end on stdout, flushed, also when it is a file or a pipe (the
+    # files written follow, report.html last); the long runs' progress on a terminal's stderr
     paths = write_report(args.out, suite_name=suite_name, log=progress.enabled,
-                         use_cache=not args.no_cache)
+                         use_cache=not args.no_cache, status=sys.stdout)
     for p in paths:
         print(p)
     html_path = next(p for p in paths if p.name == "report.html")

@@ -40,7 +40,7 @@ import numpy as np
 
 from sph.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
-from validation.defaults import CORRUGATED_VISCOSITY
+from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -51,19 +51,21 @@ SCENES_DIR = DATA_DIR / "scenes"
 PAPER = ("Syamsuri & Bhimadi, 'Meshfree method to predict the effect of corrugated bed on "
          "hydraulic jump characteristic especially energy dissipation' (the source paper), "
          "Figs. 6-8 and Summary")
-# the report's settings: quick = the sph_default quick case's resolution and times, full = the
-# sph_default full case's, plus the F1 ladder of the E_L/E1-F1 chart (Fig. 6
-# analogue), all four beds at the quick resolution: at 10 particles per y1 one F1 = 6 run
-# alone would take hours on one thread (4.5x the particle-steps of F1 = 4). The closure is the
-# artificial viscosity for every bed (validation.defaults): sph_default's smooth bed, run with
-# the eddy closure, is then not this suite's, which runs its own
+# the report's settings: quick = the sph_default quick case's resolution, full = the
+# sph_default full case's, plus the F1 ladder of the E_L/E1-F1 chart (Fig. 6 analogue), all
+# four beds at the quick resolution: at 10 particles per y1 one F1 = 6 run alone would take
+# hours on one thread (4.5x the particle-steps of F1 = 4). 6 s of flow, the last 3 s
+# averaged: the tailgate controller (integral time 4 s) moves the corrugated beds' tailwater
+# 8-10 % from its start, which 3 s did not cover. The closure is the mixing length for every
+# bed (validation.defaults): sph_default's smooth bed, run with the eddy closure, is then not
+# this suite's, which runs its own
 SETTINGS: dict[str, dict[str, Any]] = {
-    "quick": {"particles_per_y1": 5, "t_end": 3.0, "average": 1.0,
+    "quick": {"particles_per_y1": 5, "t_end": 6.0, "average": 3.0,
               "viscosity": CORRUGATED_VISCOSITY},
-    "full": {"particles_per_y1": 10, "t_end": 4.0, "average": 1.5,
+    "full": {"particles_per_y1": 10, "t_end": 6.0, "average": 3.0,
              "viscosity": CORRUGATED_VISCOSITY,
-             "ladder": {"F1": [3.0, 4.0, 5.0, 6.0], "particles_per_y1": 5, "t_end": 3.0,
-                        "average": 1.0}},
+             "ladder": {"F1": [3.0, 4.0, 5.0, 6.0], "particles_per_y1": 5, "t_end": 6.0,
+                        "average": 3.0}},
 }
 # a single published figure stated as "about X" (or one rounded number) is read as the band
 # X +- 5 percentage points: the studies round (IZ07 and MSH give "-20" / "about -20" over 42
@@ -76,8 +78,9 @@ CLAIMS = {
 }
 VERDICTS = ("agrees", "does not agree", "inconclusive")
 SERIES_KEYS = ("t", "y1", "y2", "x_toe", "tailwater", "EL_over_E1")
-SUMMARY_KEYS = ("tailwater", "y2", "EL_over_E1", "jump_length", "x_toe", "y1", "F1", "E1",
-                "E2", "q2", "y2_momentum", "beta2", "M2")
+SUMMARY_KEYS = ("tailwater", "y2", "EL_over_E1", "jump_length", "rise_length",
+                "roller_length", "eps", "eps_momentum", "x_toe", "y1", "F1", "E1", "E2", "q2",
+                "y2_momentum", "beta2", "M2")
 VORTICITY_EVERY_Y1 = 1.0  # high-vorticity area sampled every sqrt(y1/g) (0.1 s at y1 = 0.1 m)
 
 
@@ -366,8 +369,8 @@ def _record(bed: str, scene: str, f1: float, flume: Any, params: Mapping[str, An
             "summary": s, "series": ser, "vorticity": vorticity}
 
 
-def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None = None
-           ) -> tuple[Any, Any]:
+def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None = None,
+           start_tailwater: float = 1.0) -> tuple[Any, Any]:
     from reference.scene import load_case
     from sph.flume import flume_from_case
 
@@ -381,13 +384,18 @@ def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None =
     kw: dict[str, Any] = {"dx": sc.y1 / particles_per_y1, "viscosity": viscosity}
     if f1 is not None:
         kw["v1"] = f1 * math.sqrt(sc.fluid.g * sc.y1)
-    return case, flume_from_case(case, **kw)
+    flume = flume_from_case(case, **kw)
+    if start_tailwater != 1.0:  # the controller's first tailwater, a fraction of Belanger's
+        from dataclasses import replace
+
+        flume = replace(flume, tailwater=start_tailwater * flume.y2_belanger)
+    return case, flume
 
 
 def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average: float = 1.0,
             viscosity: str = CORRUGATED_VISCOSITY, f1: float | None = None, fields: bool = True,
-            threads: int | None = None, progress: Callable[..., None] | None = None
-            ) -> dict[str, Any]:
+            threads: int | None = None, progress: Callable[..., None] | None = None,
+            start_tailwater: float = CORRUGATED_START_TAILWATER) -> dict[str, Any]:
     """Run one bed's scene (``data/scenes/<bed>_f4.toml``) in the SPH flume.
 
     Parameters
@@ -399,8 +407,8 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     t_end, average : float
         Simulated time and the averaging window at its end [s].
     viscosity : str
-        "artificial" (the report's, :data:`validation.defaults.CORRUGATED_VISCOSITY`),
-        "sps" or "eddy".
+        A closure name of :mod:`sph.closures`: "mixing_length" (the report's,
+        :data:`validation.defaults.CORRUGATED_VISCOSITY`), "artificial", "sps" or "eddy".
     f1 : float, optional
         Inflow Froude number instead of the scene's (V1 = F1 sqrt(g y1), y1 kept).
     fields : bool
@@ -410,6 +418,9 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
         Numba threads.
     progress : callable, optional
         progress(t, t_end, n_steps, wall_s) of the simulation.
+    start_tailwater : float
+        The tailgate controller's first tailwater over Belanger's y2 of the injected stream
+        (:data:`validation.defaults.CORRUGATED_START_TAILWATER`).
 
     Returns
     -------
@@ -428,11 +439,11 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     if not (_finite(t_end, average) and 0 < average < t_end):
         raise HydraulicInputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
                                   f"t_end ({t_end!r} s)")
-    case, flume = _flume(bed, particles_per_y1, viscosity, f1)
+    case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater)
     sc = case.scene
     f1_nom = float(f1) if f1 is not None else float(sc.froude)
     params = {"particles_per_y1": particles_per_y1, "t_end": t_end, "average": average,
-              "viscosity": viscosity}
+              "viscosity": viscosity, "start_tailwater": start_tailwater}
     t0 = time.perf_counter()
     probe = None
     kw: dict[str, Any] = {}
@@ -462,6 +473,8 @@ def params_match(sd: Mapping[str, Any] | None, params: Mapping[str, Any]) -> boo
     if not sd or "error" in sd or sd.get("scene") != "smooth_f4" or "summary" not in sd:
         return False
     mine = sph_default_params(sd)
+    if not math.isclose(float(params.get("start_tailwater", 1.0)), 1.0):
+        return False  # sph_default's controller starts at Belanger's tailwater
     for k in ("particles_per_y1", "t_end", "average"):
         if not _finite(mine[k]) or not math.isclose(float(mine[k]), float(params[k])):
             return False
@@ -510,7 +523,10 @@ def claim_rows(beds: Mapping[str, Mapping[str, Any]],
         rec = beds.get(bed)
         if rec is None:
             continue
-        for claim, key in (("tailwater", "tailwater"), ("jump_length", "jump_length"),
+        # the jump length as the end of the mean surface's rise: on a corrugated bed the
+        # surface falls on past the jump under the bed's drag and never levels out
+        # (sph.flume.summarise), so the levelling point is not found there
+        for claim, key in (("tailwater", "tailwater"), ("jump_length", "rise_length"),
                            ("EL_over_E1", "EL_over_E1")):
             r0, s0 = sm["summary"].get(key), sm["summary"].get(f"{key}_std")
             ok = "error" not in rec
@@ -566,13 +582,14 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
                      viscosity: str = CORRUGATED_VISCOSITY, ladder: Mapping[str, Any] | None = None,
                      smooth: Mapping[str, Any] | None = None, threads: int | None = None,
                      progress: Callable[[str], Callable[..., None] | None] | None = None,
-                     log: Callable[[str], None] | None = None) -> dict[str, Any]:
+                     log: Callable[[str], None] | None = None,
+                     start_tailwater: float = CORRUGATED_START_TAILWATER) -> dict[str, Any]:
     """Run the four beds at the same inflow and controller target; compare with the smooth bed
     and the published findings.
 
     Parameters
     ----------
-    particles_per_y1, t_end, average, viscosity
+    particles_per_y1, t_end, average, viscosity, start_tailwater
         As :func:`run_bed`, for the four beds at the scenes' F1 = 4.
     ladder : mapping, optional
         ``{"F1": [...], "particles_per_y1", "t_end", "average"}``: every bed at each F1 too
@@ -597,18 +614,19 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
     """
     t0 = time.perf_counter()
     params = {"particles_per_y1": particles_per_y1, "t_end": t_end, "average": average,
-              "viscosity": viscosity}
+              "viscosity": viscosity, "start_tailwater": start_tailwater}
     say = log or (lambda m: None)
     ranges = published_ranges()
     beds: dict[str, Any] = {}
     for bed in BEDS:
-        if bed == "smooth" and params_match(smooth, params):
+        bed_params = params | {"start_tailwater": _start(bed, start_tailwater)}
+        if bed == "smooth" and params_match(smooth, bed_params):
             beds[bed] = from_sph_default(smooth)  # type: ignore[arg-type]
             say("corrugated: smooth bed = the sph_default result (not run again)")
             continue
         say(f"corrugated: {bed} ...")
         beds[bed] = run_bed(bed, threads=threads, fields=True,
-                            progress=progress(bed) if progress else None, **params)
+                            progress=progress(bed) if progress else None, **bed_params)
         say(f"corrugated: {bed} done in {beds[bed]['total_wall_time_s']:.0f} s")
     rows: list[dict[str, Any]] = []
     if ladder:
@@ -617,13 +635,21 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
             for bed in BEDS:
                 say(f"corrugated ladder: {bed}, F1 = {f1:g} ...")
                 rec = run_bed(bed, f1=float(f1), fields=False, threads=threads,
-                              viscosity=viscosity,
+                              viscosity=viscosity, start_tailwater=_start(bed, start_tailwater),
                               progress=progress(f"{bed} F1 {f1:g}") if progress else None,
                               **lp)
                 rows.append(ladder_row(rec))
     return {"params": params | {"ladder": dict(ladder) if ladder else None},
             "beds": beds, "claims": claim_rows(beds, ranges), "paper_claims": paper_claims(beds),
             "findings": ranges, "ladder": rows, "total_wall_time_s": time.perf_counter() - t0}
+
+
+def _start(bed: str, start_tailwater: float) -> float:
+    """The controller's first tailwater over Belanger's y2 for `bed`: Belanger's own on the
+    smooth bed, whose frictionless jump needs about that (started at 0.8 the smooth jump was
+    swept to 2.1 m and the loop overshot to 0.59 m within 6 s, docs/flume.md);
+    `start_tailwater` on a corrugated bed, whose drag lowers the tailwater it needs."""
+    return 1.0 if bed == "smooth" else float(start_tailwater)
 
 
 def ladder_row(rec: Mapping[str, Any]) -> dict[str, Any]:
@@ -644,7 +670,8 @@ def ladder_row(rec: Mapping[str, Any]) -> dict[str, Any]:
 
 BED_KEYS = ["bed", "source", "tailwater", "tailwater_std", "y2", "y2_std", "y2_belanger",
             "EL_over_E1", "EL_over_E1_std", "EL_over_E1_belanger", "jump_length",
-            "jump_length_std", "x_toe", "x_toe_std", "y1", "y1_std", "F1", "F1_std", "E1",
+            "jump_length_std", "rise_length", "rise_length_std", "roller_length", "eps",
+            "eps_momentum", "x_toe", "x_toe_std", "y1", "y1_std", "F1", "F1_std", "E1",
             "E2", "E2_std", "vorticity_area", "vorticity_area_std", "steady",
             "mass_balance_error", "wall_time_s", "n_particles"]
 CLAIM_KEYS = ["bed", "claim", "smooth", "smooth_std", "value", "value_std", "change",
@@ -875,15 +902,19 @@ def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[
     e = html.escape
     head = ["<h2>Corrugated beds: smooth, triangular, trapezoidal, sinusoidal (F1 = 4)</h2>",
             f"<p>data/scenes/&lt;bed&gt;_f4.toml at {p['particles_per_y1']:g} particles per y1, "
-            f"{p['viscosity']} viscosity, {p['t_end']:g} s, each figure the mean ± std over the "
-            f"last {p['average']:g} s; the same inflow (y1 = 0.1 m, F1 = 4) and the tailgate "
-            "holding the toe at 1 m on every bed. Depths from the crest level. The smooth bed "
-            "is the SPH default case above where the settings match (column source). The "
-            "tailwater is the one the controller needed to hold the jump.</p>"]
+            f"closure {e(str(p['viscosity']))} on every bed, {p['t_end']:g} s, each figure the "
+            f"mean ± std over the last {p['average']:g} s; the same inflow (y1 = 0.1 m, F1 = 4) "
+            "and the tailgate holding the toe at 1 m on every bed, its controller starting "
+            f"from {p.get('start_tailwater', 1.0):g} of Belanger's y2 on the corrugated beds "
+            "and from Belanger's on the smooth bed. Depths from the crest level. The smooth "
+            "bed is the SPH default case above where the settings match (column source). The "
+            "tailwater is the one the controller needed to hold the jump; the jump length is "
+            "the end of the time-averaged surface's rise; eps is the bed's drag over "
+            "rho g y1²/2, from the bed force and from the momentum defect M1 - M2.</p>"]
     rows = []
     for r in bed_rows(result):
         if "error" in r:
-            rows.append(f"<tr><td>{e(r['bed'])}</td><td colspan='11' style='text-align:left'>"
+            rows.append(f"<tr><td>{e(r['bed'])}</td><td colspan='13' style='text-align:left'>"
                         f"failed: {e(r['error'])}</td></tr>")
             continue
         rows.append(
@@ -891,14 +922,18 @@ def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[
             f"<td>{_pm(r['tailwater'], r['tailwater_std'])}</td>"
             f"<td>{_pm(r['y2'], r['y2_std'])}</td>"
             f"<td>{_pm(r['EL_over_E1'], r['EL_over_E1_std'], '{:.3f}')}</td>"
-            f"<td>{_pm(r['jump_length'], r['jump_length_std'], '{:.2f}')}</td>"
+            f"<td>{_pm(r.get('rise_length'), r.get('rise_length_std'), '{:.2f}')}</td>"
+            f"<td>{_pm(r.get('roller_length'), None, '{:.2f}')}</td>"
+            f"<td>{_pm(r.get('eps'), None, '{:.2f}')} / "
+            f"{_pm(r.get('eps_momentum'), None, '{:.2f}')}</td>"
             f"<td>{_pm(r['x_toe'], r['x_toe_std'], '{:.2f}')}</td>"
             f"<td>{_pm(r['y1'], r['y1_std'])} / {_pm(r['F1'], r['F1_std'], '{:.2f}')}</td>"
             f"<td>{_pm(r.get('vorticity_area'), r.get('vorticity_area_std'), '{:.3f}')}</td>"
             f"<td>{r['steady']}</td><td>{_pm(r['mass_balance_error'], None, '{:.1e}')}</td>"
             f"<td>{_pm(r['wall_time_s'], None, '{:.0f}')} / {r['n_particles']}</td></tr>")
     table = ("<table><tr><th>bed</th><th>source</th><th>tailwater [m]</th><th>y2 [m]</th>"
-             "<th>E_L/E1</th><th>jump length [m]</th><th>toe [m]</th><th>y1 [m] / F1 "
+             "<th>E_L/E1</th><th>jump length [m]</th><th>roller [m]</th><th>eps (bed force "
+             "/ momentum)</th><th>toe [m]</th><th>y1 [m] / F1 "
              "(measured)</th><th>high-vorticity area [m²/m]</th><th>steady</th>"
              "<th>mass balance</th><th>wall [s] / particles</th></tr>" + "".join(rows)
              + "</table>")

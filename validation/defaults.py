@@ -8,10 +8,18 @@ paper's laminar + SPS model in docs/flume.md, "The eddy-viscosity closure": at F
 particles per y1 it brings y2 from 10-15 % to 2.9 % below Belanger's.
 
 ``CORRUGATED_VISCOSITY``: the closure of the corrugated-bed suite, all four beds alike (its
-smooth bed is run with it too, so the comparison is like for like): ``"artificial"``. The
-uniform eddy viscosity is not used there: on the triangular and trapezoidal beds at 10 per y1
-it braked the stream over the troughs and drove the jump to the gate within 3 s, with the
-controller's tailwater at its lower bound (docs/flume.md).
+smooth bed is run with it too, so the comparison is like for like): ``"mixing_length"``, the
+artificial viscosity plus the mixing-length eddy viscosity (:mod:`sph.closures`; its outer
+constant from the smooth bed at F1 = 4, every corrugated bed a prediction). With the
+artificial viscosity alone the smooth bed's jet does not mix (y2 10-15 % low) and the beds
+barely differ (docs/flume.md).
+
+``CORRUGATED_START_TAILWATER``: the tailgate controller of that suite starts from 0.8 of
+Belanger's y2, below the tailwater any bed needs, for every bed alike. A jump swept towards
+the outlet by too low a tailwater comes back as the controller raises it; one pushed against
+the gate by too high a tailwater does not: started at Belanger's y2, every corrugated jump
+under the mixing-length closure reached the gate within 5 s (docs/flume.md, "The
+mixing-length closure").
 
 A cached result of another closure is not reused: every cache key includes the package
 source, and the suites that reuse ``sph_default`` compare its closure with theirs.
@@ -20,4 +28,5 @@ source, and the suites that reuse ``sph_default`` compare its closure with their
 from __future__ import annotations
 
 FLUME_VISCOSITY = "eddy"
-CORRUGATED_VISCOSITY = "artificial"
+CORRUGATED_VISCOSITY = "mixing_length"
+CORRUGATED_START_TAILWATER = 0.8

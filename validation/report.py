@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import matplotlib
 import matplotlib.ticker
@@ -417,7 +417,8 @@ def _write_cache(path: Path, entry: dict[str, Any]) -> None:
 
 def run_suites(suite_name: str = "quick", log: bool = False,
                cache_dir: str | Path | None = None, use_cache: bool = True,
-               names: Sequence[str] | None = None) -> dict[str, Any]:
+               names: Sequence[str] | None = None,
+               status: TextIO | None = None) -> dict[str, Any]:
     """Run the report's suites (or reuse their cached results); return JSON-ready data.
 
     Parameters
@@ -433,6 +434,11 @@ def run_suites(suite_name: str = "quick", log: bool = False,
         False: run every suite again (the results are still stored).
     names : sequence of str, optional
         Only these suites (and those they need); default all of the plan.
+    status : text stream, optional
+        Where each suite's start and end go as one flushed line each, whether or not the
+        stream is a terminal: ``[report] NAME: start``, ``[report] NAME: done in T s``, or
+        ``[report] NAME: cached (...)`` alone (``hjump report``: stdout). None: those lines
+        go to stderr with the progress, where ``log`` is on.
 
     Returns
     -------
@@ -459,6 +465,14 @@ def run_suites(suite_name: str = "quick", log: bool = False,
     out: dict[str, Any] = {}
     runs: dict[str, Any] = {}
     warm = False
+
+    def say(msg: str) -> None:  # a suite's start or end
+        if status is None:
+            _log(log, "report: " + msg)
+        else:
+            status.write(f"[report] {msg}\n")
+            status.flush()  # seen as it happens, also in a file or a pipe
+
     for s in plan:
         params = dict(s.params)
         if s.needs:  # a suite that reads another is stale when that one is
@@ -468,17 +482,17 @@ def run_suites(suite_name: str = "quick", log: bool = False,
         entry = _read_cache(path, key) if path is not None and use_cache else None
         cached = entry is not None
         if entry is not None:
-            _log(log, f"report: {s.name}: cached ({entry['cache_file']}, ran in "
-                      f"{entry['wall_time_s']:.1f} s on {entry['created']})")
+            say(f"{s.name}: cached ({entry['cache_file']}, ran in "
+                f"{entry['wall_time_s']:.1f} s on {entry['created']})")
         else:
             if s.compiled_1d and not warm:
                 suite.warm_up()  # load the compiled code first: the timings are of the solving
                 warm = True
-            _log(log, f"report: {s.name} ...")
+            say(f"{s.name}: start")
             t0 = time.perf_counter()
             result = json_ready(s.run(params, out))
             wall = time.perf_counter() - t0
-            _log(log, f"report: {s.name} done in {wall:.1f} s")
+            say(f"{s.name}: done in {wall:.1f} s")
             entry = {"suite": s.name, "key": key, "params": params, "version": version,
                      "created": time.strftime("%Y-%m-%d %H:%M:%S"), "wall_time_s": wall,
                      "cache_file": path.name if path is not None else None,
@@ -672,7 +686,7 @@ def environment() -> dict[str, Any]:
 
 
 def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = False,
-                 use_cache: bool = True) -> list[Path]:
+                 use_cache: bool = True, status: TextIO | None = None) -> list[Path]:
     """Run the suites (or reuse ``out_dir/cache``) and write the report files.
 
     Parameters
@@ -685,6 +699,8 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
         Progress on stderr.
     use_cache : bool
         False runs every suite again (``hjump report --no-cache``).
+    status : text stream, optional
+        Each suite's start and end, a flushed line each (:func:`run_suites`).
 
     Returns
     -------
@@ -694,7 +710,8 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    data = run_suites(suite_name, log=log, cache_dir=out / "cache", use_cache=use_cache)
+    data = run_suites(suite_name, log=log, cache_dir=out / "cache", use_cache=use_cache,
+                      status=status)
     data["total_wall_time_s"] = time.perf_counter() - t0
     data["environment"] = environment() | {"source_hash": data["source_hash"]}
     paths = [out / "report.json"]

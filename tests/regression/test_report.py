@@ -1,7 +1,12 @@
 """The report end to end (quick sizes): every file is written, JSON is finite, HTML links work,
 the stability maps show where each method fails, report.md has a line per suite, the SPH
 default case, the comparison and the Lopez case carry their numbers and references, and a
-second report reuses every cached suite."""
+second report reuses every cached suite.
+
+The quick report at its real sizes takes minutes (README), so the tests that build it are
+marked ``report`` and deselected by default (``pytest -m report`` runs them); the default run
+has its plan end to end at tiny sizes (test_report_tiny.py). The cache and option tests at the
+end run by default."""
 
 from __future__ import annotations
 
@@ -27,10 +32,12 @@ _BUILT: dict[str, Any] = {}
 
 
 def _run(argv: list[str]) -> tuple[int, list[str]]:
+    """Run ``hjump``; its exit status and the paths it printed (the suites' ``[report]``
+    start and end lines left out)."""
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         rc = main(argv)
-    return rc, buf.getvalue().split()
+    return rc, [ln for ln in buf.getvalue().splitlines() if not ln.startswith("[report] ")]
 
 
 def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
@@ -57,6 +64,7 @@ def data(report) -> dict[str, Any]:
     return json.loads((report[0] / "report.json").read_text())  # allow_nan=False on write
 
 
+@pytest.mark.report
 def test_report_quick(report, data):
     out, listed = report
     assert listed[-1].endswith("report.html")  # the page to open, last
@@ -90,6 +98,7 @@ def test_report_quick(report, data):
     assert "os.cpu_count()" in page and f"numba {env['versions']['numba']}" in page
 
 
+@pytest.mark.report
 def test_sph_default(report, data):
     out, _ = report
     sd = data["sph_default"]
@@ -127,6 +136,7 @@ def test_sph_default(report, data):
     assert f"{s['y2']:.4f} ± {s['y2_std']:.4f}" in page and f"{s['y2_belanger']:.4f}" in page
 
 
+@pytest.mark.report
 def test_compare_default(report, data):
     out, _ = report
     cmp = data["compare_default"]
@@ -147,6 +157,7 @@ def test_compare_default(report, data):
     assert json.loads((out / "compare.json").read_text())["methods"]["sph"]["y2"] == s["y2"]
 
 
+@pytest.mark.report
 def test_lopez(report, data):
     out, _ = report
     lz = data["lopez"]
@@ -178,6 +189,7 @@ def test_lopez(report, data):
         assert f"<td>{r['status']}</td>" in page
 
 
+@pytest.mark.report
 def test_report_stability_maps(report, data):
     out, _ = report
     sph = data["sph_stability"]
@@ -214,6 +226,7 @@ def test_report_stability_maps(report, data):
             assert len(list(csv.DictReader(f))) == len(data[name[:-4]])
 
 
+@pytest.mark.report
 def test_report_markdown(report, data):
     out, _ = report
     md = (out / "report.md").read_text()
@@ -229,6 +242,7 @@ def test_report_markdown(report, data):
     assert f"{data['sph_default']['summary']['y2']:.4f}" in md
 
 
+@pytest.mark.report
 def test_report_reuses_cache(report, data, tmp_path, monkeypatch):
     """A second quick report over the first one's cache runs nothing: every suite is read
     back, with the same numbers, and the report says "cached" for each."""

@@ -1,6 +1,7 @@
-"""The quick report in a real headless browser (Debian's chromium + chromium-driver, driven
-by Selenium): the page loads, every image resolves (naturalWidth > 0, which only the page's
-own JavaScript can tell), and the console has no error (level SEVERE) or warning.
+"""The quick report (its plan at tiny sizes, tests/regression/tiny_report.py) in a real
+headless browser (Debian's chromium + chromium-driver, driven by Selenium): the page loads,
+every image resolves (naturalWidth > 0, which only the page's own JavaScript can tell), and
+the console has no error (level SEVERE) or warning.
 
 A control page with a missing image and a console error checks that the harness sees both.
 Skips, saying why, where chromium, its driver or Selenium is missing (.ci/run installs them).
@@ -15,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_report import quick_report
+from tiny_report import tiny_quick_report
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser")) if p), None)
 DRIVER = shutil.which("chromedriver")
@@ -84,16 +85,16 @@ def test_harness_sees_a_broken_page(browser, tmp_path):
 
 
 def test_report_in_browser(browser, tmp_path_factory):
-    out, _ = quick_report(tmp_path_factory)
+    out, _ = tiny_quick_report(tmp_path_factory)
     page = out / "report.html"
     images, logs = _open(browser, page)
     assert browser.title == "hjump report"
     n_img = page.read_text(encoding="utf-8").count("<img ")
-    # the quick report's charts: the SPH default case, Lopez y2(t) and profiles, the 1D
-    # profile, F1 sweep, Courant map, Stoker, G&C, two stability maps
+    # the quick report's charts: the SPH default case, Lopez y2(t) (its profiles from 5 s:
+    # past the tiny run), the 1D profile, F1 sweep, Courant map, Stoker, G&C, two stability maps
     assert len(images) == n_img >= 10
     srcs = {src for src, *_ in images}
-    assert {"sph_default.png", "lopez_y2.png", "lopez_profiles.png"} <= srcs, srcs
+    assert {"sph_default.png", "lopez_y2.png"} <= srcs, srcs
     assert not _problems(images, logs), _problems(images, logs)
     for src, _, w, h in images:
         assert (out / src).exists()

@@ -2,10 +2,10 @@
 corrugated F1 ladder, the SPH still-water tank and dam break) and the files and sections they
 add are written, so a full report does not fail at its end after hours of runs.
 
-The suites shared with the quick report keep the quick parameters and are read from the quick
-report's cache (built once per session by tests/regression/test_report.py), so this costs the
-tiny runs only: the corrugated suite at 3 particles per y1 for 0.4 s with a one-point ladder,
-the tank at its full dx = 0.05 m (2 s), the dam break at a/10.
+The suites shared with the quick report are those of the tiny quick plan and are read from the
+tiny quick report's cache (built once per session by tests/regression/tiny_report.py), so this
+costs the full-only runs only: the corrugated suite at 3 particles per y1 for 0.4 s with a
+one-point ladder, the tank at its full dx = 0.05 m (2 s), the dam break at a/10.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_report import quick_report
+from tiny_report import tiny_quick_plan, tiny_quick_report
 
 from validation import report as rp
 
@@ -34,27 +34,32 @@ TINY = {"sph_dambreak": {"dx_over_a": [0.1]}}  # the tank keeps its full dx (2 s
 def tiny_full_plan(original):
     def plan(suite_name: str = "quick", log: bool = False) -> list[rp.Suite]:
         assert suite_name == "full"
-        quick = {s.name: s.params for s in original("quick", log=log)}
+        # the shared suites as the tiny quick report ran them (its cache holds them)
+        quick = {s.name: s for s in tiny_quick_plan(original)("quick", log=log)}
         out = []
         for s in original("full", log=log):
             if s.name == "corrugated":
-                params = s.params | TINY_CORRUGATED
+                s = dataclasses.replace(s, params=s.params | TINY_CORRUGATED)
             elif s.name in TINY:
-                params = TINY[s.name]
+                s = dataclasses.replace(s, params=TINY[s.name])
             else:
-                params = quick.get(s.name, s.params)
-            out.append(dataclasses.replace(s, params=params))
+                s = quick.get(s.name, s)
+            out.append(s)
         return out
     return plan
 
 
 @pytest.fixture(scope="module")
 def full_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
-    quick_out, _ = quick_report(tmp_path_factory)
+    quick_out, _ = tiny_quick_report(tmp_path_factory)
+    quick_hash = json.loads((quick_out / "report.json").read_text())["source_hash"]
     out = tmp_path_factory.mktemp("full_report")
     shutil.copytree(quick_out / "cache", out / "cache")
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(rp, "suite_plan", tiny_full_plan(rp.suite_plan))
+        # the quick report's code: the tree may be edited while the tests run, which would
+        # make the shared suites run again (that a code change does: test_report.py)
+        mp.setattr(rp, "source_hash", lambda *a, **k: quick_hash)
         paths = rp.write_report(out, "full")
     assert paths[-1].name == "report.html"
     return out, json.loads((out / "report.json").read_text())

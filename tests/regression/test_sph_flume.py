@@ -57,7 +57,8 @@ def test_jump_is_found_and_every_number_has_an_error_bar(smooth_run):
     ser = smooth_run.series
     assert np.mean(np.isfinite(ser["x_toe"])) > 0.9
     s = smooth_run.summary
-    for key in ("y1", "y2", "x_toe", "EL_over_E1", "tailwater", "F1", "jump_length"):
+    for key in ("y1", "y2", "x_toe", "EL_over_E1", "tailwater", "F1",
+                "jump_length_instantaneous", "bed_force", "M1", "eps", "eps_momentum"):
         assert math.isfinite(s[f"{key}_std"]) and s[f"{key}_std"] >= 0.0, key
     # the stream reaching the toe is still supercritical; at 4 particles per y1 it thickens
     # by a third before the toe (docs/flume.md: where the flume fails), so F1 is not checked
@@ -96,6 +97,131 @@ def test_flux_profile_of_the_supercritical_stream(smooth_run):
     assert abs(np.mean(pr["momentum"][reach]) / m_in - 1.0) < 0.05
     # a uniform stream has beta = 1; measured 1.002-1.004 (the bottom rows are slower)
     assert np.all(np.abs(pr["beta"][reach] - 1.0) < 0.02)
+
+
+def test_lengths_of_the_time_averaged_jump(smooth_run):
+    """Jump and roller length from the window-mean flow: each is a positive length ending
+    inside the measuring reach (toe to the y2 section) or NaN with its reason, never both
+    or neither; their spreads likewise. The surface-layer velocity is sampled wherever the
+    surface is (the top particle of a column lies in its layer), so the two profiles are
+    NaN in the same columns, and it runs forward over the supercritical reach."""
+    s, pr, fl = smooth_run.summary, smooth_run.profile, smooth_run.flume
+    x2 = fl.x_out - fl.y2_belanger
+    for key in ("jump_length", "roller_length"):
+        assert isinstance(s[f"{key}_definition"], str) and s[f"{key}_definition"]
+        val, why = s[key], s[f"{key}_reason"]
+        assert math.isfinite(val) != bool(why), (key, val, why)
+        if math.isfinite(val):
+            assert 0.0 < val <= x2 - s["x_toe"], key
+        assert math.isnan(s[f"{key}_std"]) or s[f"{key}_std"] >= 0.0, key
+    assert math.isfinite(s["jump_length_instantaneous"])
+    np.testing.assert_array_equal(np.isfinite(pr["u_surface"]), np.isfinite(pr["eta"]))
+    reach = (pr["x"] > 2 * fl.dx) & (pr["x"] < 0.5 * s["x_toe"])
+    assert reach.sum() >= 10 and np.all(pr["u_surface"][reach] > 0.0)
+
+
+def _bed_moment_depth(dx: float, h: float) -> float:
+    """dx sum_k phi_k [m]: the bed's share of the kernel moment -sum_j V_j (x_i - x_j)^2
+    F_ij of the fluid rows k on a flat lattice bed (three layers), summed over the rows."""
+    from sph.kernel import WENDLAND_C2, grad_factor
+
+    total = 0.0
+    for k in range(3):  # rows beyond the second have no bed neighbour (2h = 2.6 dx)
+        for layer in range(3):
+            ry = (k + 0.5 + layer + 0.5) * dx
+            for c in range(-3, 4):
+                rx = c * dx
+                total -= dx * dx * rx * rx * grad_factor(WENDLAND_C2, math.hypot(rx, ry), h)
+    return dx * total
+
+
+def test_bed_force_and_shear_coefficients(smooth_run):
+    """The bed's drag between the y1 and y2 sections and eps three ways. The bed is flat and
+    free-slip (wall_viscosity 0), so in the continuum it takes no horizontal force; the
+    dynamic boundary's pair sums give it one all the same: the bed particles carry a share
+    of the pressure gradient of the first rows of water, so a pressure rising along the bed
+    pushes them back off the bed particles downstream harder than off those upstream
+    (tests/unit/test_jump_diagnostics.py::test_wall_force_on_a_flat_bed): rho0 g (y2 - y1)
+    delta with delta = dx sum_k phi_k (0.22 dx at h = 1.3 dx). So eps > 0 here. The drag is
+    within a factor 2 of that lattice figure: the figure neglects the disorder of the
+    particles at the bed (only on a regular lattice does the p_i term cancel) and the
+    transient of a 0.25 s window, whose per-sample spread is 29 % of the mean (measured:
+    1.29 times the figure)."""
+    s, ser, fl = smooth_run.summary, smooth_run.series, smooth_run.flume
+    norm = 0.5 * fl.rho0 * fl.g * s["y1"] ** 2
+    assert s["eps"] == pytest.approx(s["bed_force"] / norm, rel=1e-12)
+    assert s["eps_std"] == pytest.approx(s["bed_force_std"] / norm, rel=1e-12)
+    scheme = fl.scheme()
+    lattice = fl.rho0 * fl.g * (s["y2"] - s["y1"]) * _bed_moment_depth(fl.dx, scheme.h)
+    assert s["eps"] > 0.0 and 0.5 < s["bed_force"] / lattice < 2.0
+    # M1 is the injected stream's momentum flux q V1 + g y1^2 / 2, low by the truncated
+    # pressure of its top rows (as the flux profile: -3.1 % at 4 per y1): 5 %
+    m_in = fl.q * fl.v1 + 0.5 * fl.g * fl.y1_eff ** 2
+    assert abs(s["M1"] / m_in - 1.0) < 0.05
+    # the momentum balance and Belanger's relation: finite (their sign and size are not
+    # known in the first half second: M1 - M2 swings by several times eps)
+    for key in ("eps_momentum", "eps_momentum_std", "eps_momentum_defect"):
+        assert math.isfinite(s[key]), key
+    ratio = s["y2"] / s["y1"]
+    assert s["eps_momentum_defect"] == pytest.approx(
+        1.0 - ratio ** 2 + 2.0 * s["F1"] ** 2 * (1.0 - 1.0 / ratio), rel=1e-12)
+    assert np.mean(np.isfinite(ser["bed_force"])) > 0.9
+
+
+@pytest.mark.parametrize("bed", [None, "triangular"])
+def test_bed_particles_are_the_beds_not_the_gates(bed):
+    """The probe's bed particles are exactly the boundary particles of the bed polyline
+    (polyline_walls of setup.bed_points, as build lays them), none of the gate plate's."""
+    from types import SimpleNamespace
+
+    from sph.flume import WALL_LAYERS, FlumeProbe
+    from sph.walls import polyline_walls
+
+    if bed is None:
+        fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
+    else:
+        fl = flume_from_case(load_case(DATA_DIR / "scenes" / f"{bed}_f4.toml"), dx=Y1 / 4,
+                             viscosity="artificial")
+    setup = fl.build()
+    p = setup.particles
+    mask = FlumeProbe(setup, None).bed_particles(SimpleNamespace(p=p))
+    ref = polyline_walls(setup.bed_points, fl.dx, fl.rho0, layers=WALL_LAYERS, side=+1)
+    got = np.column_stack([p.x[mask], p.y[mask]])
+    want = np.column_stack([ref.x, ref.y])
+    assert got.shape == want.shape
+    np.testing.assert_array_equal(got[np.lexsort(got.T)], want[np.lexsort(want.T)])
+    assert np.count_nonzero((p.kind == BOUNDARY) & ~mask) > 0  # the gate is there
+
+
+def test_a_probe_from_an_older_checkpoint_still_measures():
+    """A probe restored from a checkpoint written before the surface velocity, the bed force
+    and M1 were measured (no such attributes, rows without those keys): the run goes on,
+    the early rows read NaN, and the window's later samples give the new measures."""
+    from sph.flume import SAMPLE_EVERY_Y1, FlumeProbe, _advance_flume
+    from sph.simulation import Callback, Simulation
+
+    fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
+    setup = fl.build()
+    probe = FlumeProbe(setup, None)
+    probe.average_from = 0.04
+    sim = Simulation(setup.particles, setup.scheme, setup.domain,
+                     callbacks=[Callback(SAMPLE_EVERY_Y1 * math.sqrt(Y1 / fl.g), probe)],
+                     threads=1, boundaries=[setup.open_boundaries])
+    sim.run(0.06)
+    for name in ("us_sum", "us_n", "window_eta", "window_us", "bed_ids"):
+        probe.__dict__.pop(name, None)
+    for row in probe.rows:
+        for key in ("M1", "bed_force"):
+            row.pop(key)
+    n_old = len(probe.rows)
+    res = _advance_flume(sim, fl, setup, probe, 0.12, 0.08, None, False, None)
+    ser, s = res.series, res.summary
+    assert np.all(np.isnan(ser["bed_force"][:n_old]))
+    assert np.all(np.isfinite(ser["bed_force"][n_old:])) and len(ser["t"]) > n_old
+    assert math.isfinite(s["bed_force"]) and math.isfinite(s["eps"])
+    assert np.any(np.isfinite(res.profile["u_surface"]))
+    for key in ("jump_length", "roller_length"):
+        assert math.isfinite(s[key]) != bool(s[f"{key}_reason"]), key
 
 
 @pytest.mark.parametrize("bed", ["triangular", "trapezoidal", "sinusoidal"])

@@ -121,19 +121,18 @@ def test_plan_has_the_corrugated_suite_after_sph_default() -> None:
         s = plan["corrugated"]
         assert s.needs == ("sph_default",)
         assert list(plan).index("sph_default") < list(plan).index("corrugated")
-        # the same resolution and times as sph_default, but all four beds with the artificial
-        # viscosity: sph_default's smooth bed (the eddy closure) is not reused
+        # the same resolution as sph_default, but all four beds with the mixing length over a
+        # longer window: sph_default's smooth bed (the eddy closure) is not reused
         sd = plan["sph_default"].params
-        assert {k: sd[k] for k in ("particles_per_y1", "t_end", "average")} == {
-            k: s.params[k] for k in ("particles_per_y1", "t_end", "average")}
-        assert sd["viscosity"] == "eddy" and s.params["viscosity"] == "artificial"
+        assert sd["particles_per_y1"] == s.params["particles_per_y1"]
+        assert sd["viscosity"] == "eddy" and s.params["viscosity"] == "mixing_length"
         assert not cs.params_match({"scene": "smooth_f4", "summary": {}, **sd}, s.params)
     quick = {s.name: s for s in suite_plan("quick")}["corrugated"].params
     full = {s.name: s for s in suite_plan("full")}["corrugated"].params
-    assert quick == {"particles_per_y1": 5, "t_end": 3.0, "average": 1.0,
-                     "viscosity": "artificial"}
+    assert quick == {"particles_per_y1": 5, "t_end": 6.0, "average": 3.0,
+                     "viscosity": "mixing_length"}
     assert "ladder" not in quick
-    assert full["particles_per_y1"] == 10 and full["t_end"] == 4.0 and full["average"] == 1.5
+    assert full["particles_per_y1"] == 10 and full["t_end"] == 6.0 and full["average"] == 3.0
     assert 4.0 in full["ladder"]["F1"] and len(full["ladder"]["F1"]) >= 2
 
 
@@ -144,7 +143,8 @@ def _fake_bed(bed: str, tailwater: float, jump: float, el: float, e2: float,
     t = np.linspace(0.0, 3.0, 31)
     summary = {"tailwater": tailwater, "tailwater_std": 0.01, "y2": tailwater,
                "y2_std": 0.02, "EL_over_E1": el, "EL_over_E1_std": 0.02,
-               "jump_length": jump, "jump_length_std": 0.05, "x_toe": 0.9, "x_toe_std": 0.1,
+               "jump_length": jump, "jump_length_std": 0.05, "rise_length": jump,
+               "rise_length_std": 0.05, "x_toe": 0.9, "x_toe_std": 0.1,
                "y1": 0.12, "y1_std": 0.01, "F1": 3.0, "F1_std": 0.3, "E1": 0.9, "E1_std": 0.05,
                "E2": e2, "E2_std": 0.005, "y2_belanger": 0.45, "EL_over_E1_belanger": 0.25,
                "steady": False, "mass_balance_error": 0.0, "wall_time_s": 100.0,
@@ -285,3 +285,22 @@ def test_bad_input_is_a_clear_error() -> None:
         cs.run_bed("smooth", t_end=1.0, average=2.0)
     with pytest.raises(HydraulicInputError, match="particles"):
         cs.run_bed("smooth", particles_per_y1=2.0)
+
+
+def test_the_controller_starts_below_belanger_on_corrugated_beds_only() -> None:
+    """A corrugated bed's controller starts from CORRUGATED_START_TAILWATER of Belanger's y2,
+    the smooth bed's from Belanger's own; a result that started elsewhere is not reused as the
+    smooth bed."""
+    from validation.defaults import CORRUGATED_START_TAILWATER
+
+    assert 0.0 < CORRUGATED_START_TAILWATER < 1.0
+    assert cs._start("smooth", CORRUGATED_START_TAILWATER) == 1.0
+    assert cs._start("triangular", CORRUGATED_START_TAILWATER) == CORRUGATED_START_TAILWATER
+    _, fl = cs._flume("sinusoidal", 5, "mixing_length", start_tailwater=0.8)
+    _, plain = cs._flume("sinusoidal", 5, "mixing_length")
+    assert fl.tailwater_depth == pytest.approx(0.8 * plain.tailwater_depth, rel=1e-12)
+    sd = {"scene": "smooth_f4", "summary": {}, "particles_per_y1": 5, "t_end": 6.0,
+          "average": 3.0, "viscosity": "mixing_length"}
+    same = {"particles_per_y1": 5, "t_end": 6.0, "average": 3.0, "viscosity": "mixing_length"}
+    assert cs.params_match(sd, same | {"start_tailwater": 1.0})
+    assert not cs.params_match(sd, same | {"start_tailwater": 0.8})

@@ -911,3 +911,407 @@ def test_uniform_stream_depth_of_a_momentum_flux() -> None:
     assert math.isnan(jd.uniform_stream_depth(0.99 * 1.5 * g * yc * yc, q, g))
     assert math.isnan(jd.uniform_stream_depth(math.nan, q, g))
     assert math.isnan(jd.uniform_stream_depth(0.0, 0.0, g))
+
+
+# --- lengths of the time-averaged jump ---------------------------------------------------------
+# Levelling points and stagnation points of analytic profiles: where the band test binds, the
+# end is a linear interpolation of the depth between the bracketing columns, so the bound is
+# interp_bound (as for the toe); where the answer is exact in exact arithmetic (a kink on a
+# column centre, a linear velocity), 1e-9 m is far above round-off and far below a column.
+
+
+def test_local_slope_is_exact_for_lines_and_centred_parabolas() -> None:
+    """The least-squares slope is exact for a straight line (with gaps in x), and over a window
+    centred on x it is exact for a parabola too (its even part has no covariance with x)."""
+    rng = np.random.default_rng(3)
+    x = np.sort(rng.choice(np.arange(300) * 0.01, 200, replace=False))
+    np.testing.assert_allclose(jd.local_slope(x, 0.3 * x + 1.0, 0.1), 0.3, rtol=1e-9)
+    xu = np.arange(300) * 0.01
+    s = jd.local_slope(xu, 2.0 * xu ** 2 - xu, 0.1)
+    inner = (xu >= 0.05) & (xu <= xu[-1] - 0.05)  # windows symmetric about x
+    np.testing.assert_allclose(s[inner], 4.0 * xu[inner] - 1.0, rtol=0, atol=1e-9)
+    # an isolated point has no slope
+    assert np.isnan(jd.local_slope(np.array([0.0, 1.0, 1.01]), np.zeros(3), 0.1)[0])
+
+
+@pytest.mark.parametrize("bed", ["flat", "corrugated"])
+def test_levelling_point_of_a_tanh_rise(bed: str) -> None:
+    """A tanh rise from y1 to y2 levels out where its deficit y2 - d falls to LEVEL_BAND y2,
+    x0 + ell atanh(1 - 2 band y2 / (y2 - y1)), once its slope there is below the bound; the
+    depth is measured from the datum (an array over a corrugated bed) and columns without
+    water are skipped."""
+    y1, y2, x0, ell = 0.1, 0.5, 2.0, 1.5
+    d, d1, d2 = tanh_profile(y1, y2, x0, ell)
+    xc = np.arange(0.0, 7.0, 0.01) + 0.004
+    datum = np.zeros_like(xc) if bed == "flat" else triangle_bed(0.03, 0.2)(xc) - 0.03
+    eta = d(xc) + datum
+    eta[10:60:7] = np.nan
+    want = x0 + ell * math.atanh(1.0 - 2.0 * jd.LEVEL_BAND * y2 / (y2 - y1))
+    # the band binds: the fitted slope (a weighted mean of d' over its window) stays below
+    # the bound from one window upstream of the answer on
+    half = 0.5 * jd.LEVEL_BASE_Y2 * y2
+    assert np.max(d1(np.linspace(want - half - 0.01, xc[-1], 2001))) < jd.LEVEL_SLOPE
+    x_toe = x0 - ell
+    got = jd.levelling_point(xc, eta, datum, x_toe, y2)
+    i = np.searchsorted(xc, want)
+    assert got.found and got.reason == ""
+    assert abs(got.x_end - want) <= interp_bound(d1, d2, xc[i - 1], xc[i]) + 1e-12
+    assert got.length == pytest.approx(got.x_end - x_toe, abs=1e-12)
+
+
+def test_levelling_point_passes_a_crest_overshoot() -> None:
+    """A rise that overshoots y2 by 6 % in a crest and decays back: the end is where the crest
+    has come back within the band for good (the root of d = (1 + band) y2 past the crest),
+    not the first entry into the band on the rise nor the first 0.95 y2 (jump_end)."""
+    from scipy.optimize import brentq
+
+    y1, y2, x0, ell = 0.1, 0.5, 1.0, 0.2
+    a, amp, xb, sig = 0.5 * (y2 - y1), 0.06 * y2, 2.0, 2.0
+
+    def d(x):
+        return y1 + a * (1.0 + np.tanh((x - x0) / ell)) + amp * np.exp(-((x - xb) / sig) ** 2)
+
+    def d1(x):
+        s, b = (x - x0) / ell, (x - xb) / sig
+        return a / ell / np.cosh(s) ** 2 - 2.0 * amp * b / sig * np.exp(-b * b)
+
+    def d2(x):
+        s, b = (x - x0) / ell, (x - xb) / sig
+        return (-2.0 * a / ell ** 2 * np.tanh(s) / np.cosh(s) ** 2
+                + amp * (4.0 * b * b - 2.0) / sig ** 2 * np.exp(-b * b))
+
+    xc = np.arange(0.0, 9.0, 0.01) + 0.004
+    want = brentq(lambda x: d(x) - (1.0 + jd.LEVEL_BAND) * y2, xb, 8.0, xtol=1e-14)
+    half = 0.5 * jd.LEVEL_BASE_Y2 * y2
+    assert np.max(np.abs(d1(np.linspace(want - half - 0.01, xc[-1], 2001)))) < jd.LEVEL_SLOPE
+    got = jd.levelling_point(xc, d(xc), 0.0, x0, y2)
+    i = np.searchsorted(xc, want)
+    assert got.found
+    assert abs(got.x_end - want) <= interp_bound(d1, d2, xc[i - 1], xc[i]) + 1e-12
+    # the instantaneous end takes the rise to the crest
+    assert jd.jump_end(xc, d(xc), y2, x0) < xb < got.x_end
+
+
+def test_levelling_point_where_the_slope_bound_binds() -> None:
+    """A ramp of slope 2 max_slope that reaches y2 at a kink on a column centre, flat beyond:
+    within the band for band y2 / (2 max_slope) upstream of the kink, but there the fitted
+    slope exceeds the bound; over a window centred on the kink it is exactly the bound (the
+    ramp half holds half the window's second moment), so the end is the kink."""
+    y2, s_max, dx = 0.5, jd.LEVEL_SLOPE, 0.01
+    xc = (np.arange(600) + 0.5) * dx
+    xk = xc[300]
+    d = np.where(xc < xk, y2 + 2.0 * s_max * (xc - xk), y2)
+    assert np.count_nonzero((xc < xk) & (np.abs(d - y2) <= jd.LEVEL_BAND * y2)) >= 20
+    got = jd.levelling_point(xc, d, 0.0, 0.5, y2, max_slope=s_max)
+    assert got.found and abs(got.x_end - xk) < 1e-9
+    # the slope binds, not the band: a 4 times tighter band gives the same end
+    assert jd.levelling_point(xc, d, 0.0, 0.5, y2, band=0.005).x_end == pytest.approx(
+        got.x_end, abs=1e-9)
+
+
+@pytest.mark.parametrize("case", ["still rising", "wrong level", "no toe", "no rise"])
+def test_levelling_point_never_reached_is_nan_with_reason(case: str) -> None:
+    y1, y2 = 0.1, 0.5
+    xc = np.arange(0.0, 6.0, 0.01) + 0.005
+    d, _, _ = tanh_profile(y1, y2, 2.0, 0.3)
+    x_toe, eta, words = 1.7, d(xc), "not levelled"
+    if case == "still rising":
+        eta = tanh_profile(y1, y2, 5.6, 0.3)[0](xc)
+    elif case == "wrong level":
+        eta = tanh_profile(y1, 1.05 * y2, 2.0, 0.3)[0](xc)
+        words = "depth"
+    elif case == "no toe":
+        x_toe, words = math.nan, "no toe"
+    else:
+        eta, words = np.full_like(xc, y2), "level from the toe"
+    got = jd.levelling_point(xc, eta, 0.0, x_toe, y2)
+    assert not got.found and math.isnan(got.x_end) and math.isnan(got.length)
+    assert words in got.reason
+
+
+def test_levelling_point_rejects_bad_input() -> None:
+    xc = np.arange(10) * 0.1
+    eta = np.full(10, 0.5)
+    for kw, name in ((dict(band=1.0), "band"), (dict(max_slope=0.0), "max_slope"),
+                     (dict(slope_base=-1.0), "slope_base")):
+        with pytest.raises(HydraulicInputError, match=name):
+            jd.levelling_point(xc, eta, 0.0, 0.2, 0.5, **kw)
+    with pytest.raises(HydraulicInputError, match="eta"):
+        jd.levelling_point(xc, eta[:-1], 0.0, 0.2, 0.5)
+    with pytest.raises(HydraulicInputError, match="datum"):
+        jd.levelling_point(xc, eta, np.zeros(3), 0.2, 0.5)
+    bad = eta.copy()
+    bad[3] = np.inf
+    with pytest.raises(HydraulicInputError, match="infinite"):
+        jd.levelling_point(xc, bad, 0.0, 0.2, 0.5)
+
+
+def test_stagnation_point_of_a_linear_reverse_flow() -> None:
+    """Forward jet upstream of the toe, then u = a (x - x_s) (reverse flow turning forward):
+    the stagnation point is x_s exactly, also across columns without samples."""
+    xc = np.arange(0.0, 4.0, 0.02) + 0.01
+    x_toe, xs = 1.03, 1.8
+    u = np.where(xc < x_toe, 3.0, 0.8 * (xc - xs))
+    got = jd.stagnation_point(xc, u, x_toe)
+    assert got.found and abs(got.x_end - xs) < 1e-9
+    assert got.length == pytest.approx(xs - x_toe, abs=1e-9)
+    holes = u.copy()
+    holes[(xc > xs - 0.05) & (xc < xs + 0.05)] = np.nan
+    assert abs(jd.stagnation_point(xc, holes, x_toe).x_end - xs) < 1e-9
+
+
+def test_stagnation_point_takes_the_last_turn_to_forward_flow() -> None:
+    """A mean flickering in sign around the stagnation point: the end is the last change to
+    forward flow (after it u stays > 0), interpolated to u = 0."""
+    xc = np.arange(12) * 0.1
+    u = np.array([2.0, -0.5, -0.4, -0.2, 0.02, -0.01, 0.03, 0.2, 0.3, 0.3, 0.3, 0.3])
+    got = jd.stagnation_point(xc, u, 0.05)
+    assert got.x_end == pytest.approx(0.5 + 0.01 / 0.04 * 0.1, abs=1e-12)
+
+
+@pytest.mark.parametrize("case", ["no roller", "roller upstream", "reversed to the end"])
+def test_stagnation_point_missing_is_nan_with_reason(case: str) -> None:
+    xc = np.arange(50) * 0.1
+    u = np.full(50, 0.5)
+    x_toe, words = 1.0, "no reverse"
+    if case == "roller upstream":
+        u[3:8] = -0.3  # reverse flow only upstream of the toe
+    elif case == "reversed to the end":
+        u[12:] = -0.1
+        words = "still reversed"
+    got = jd.stagnation_point(xc, u, x_toe)
+    assert not got.found and math.isnan(got.length) and words in got.reason
+    assert "no toe" in jd.stagnation_point(xc, u, math.nan).reason
+
+
+@pytest.mark.parametrize("rows", [1, 2])
+def test_surface_velocity_of_the_top_rows(rows: int) -> None:
+    """On a lattice under a sloping surface with u = 2 y + x, the layer of thickness
+    (rows + 0.2) dx below the column's surface (top particle + dx/2) holds the top `rows`
+    particles, whose mean u is known; spray above the surface, other kinds and columns
+    without a surface do not count."""
+    def eta_fn(x):
+        return 0.05 + 0.3 * x
+
+    x, y, kind = lattice(eta_fn, nx=40)
+    u = 2.0 * y + x
+    edges = columns(40)
+    eta = jd.free_surface(x, y, kind, DX, edges)
+    top = eta - 0.5 * DX
+    xc = 0.5 * (edges[:-1] + edges[1:])
+    want = 2.0 * (top - 0.5 * (rows - 1) * DX) + xc
+    # a boundary particle in column 3's layer, and a droplet just above column 5's surface
+    # (spray that the surface scan dropped)
+    xs = np.concatenate([x, [xc[3], xc[5]]])
+    ys = np.concatenate([y, [top[3], eta[5] + 0.3 * DX]])
+    us = np.concatenate([u, [99.0, 99.0]])
+    ks = np.concatenate([kind, np.array([BOUNDARY, FLUID], dtype=np.int8)])
+    eta[7] = np.nan
+    got = jd.surface_velocity(xs, ys, us, ks, edges, eta, (rows + 0.2) * DX)
+    ok = np.arange(40) != 7
+    np.testing.assert_allclose(got[ok], want[ok], rtol=0, atol=1e-12)
+    assert np.isnan(got[7])
+
+
+# --- force of the bed on the water -------------------------------------------------------------
+
+
+def _particle_set(n: int, x0: float, x1: float, y0: float, y1: float,
+                  rng: np.random.Generator, moving: bool = True) -> dict[str, np.ndarray]:
+    """Random particles in a box: velocities ~ N(0, 1 m/s), densities within 2 % of rho0,
+    pressures 0-5 kPa."""
+    return {"x": rng.uniform(x0, x1, n), "y": rng.uniform(y0, y1, n),
+            "u": rng.normal(0.0, 1.0, n) * moving, "v": rng.normal(0.0, 1.0, n) * moving,
+            "rho": RHO0 * (1.0 + rng.uniform(-0.02, 0.02, n)), "p": rng.uniform(0.0, 5e3, n)}
+
+
+def ref_wall_force(f: dict, w: dict, kernel: int, c0: float, alpha: float, nu: np.ndarray,
+                   wv: float) -> tuple[np.ndarray, float]:
+    """Brute force over all (fluid, wall) pairs, in the notation of sph.physics' docstring:
+    a_i = -sum_j m (p_i/rho_i^2 + p_j/rho_j^2 + w Pi_ij) grad_i W_ij + w laminar, with
+    Pi_ij = -alpha c0 mu_ij / rhobar_ij for mu_ij < 0; force = m a_i. Returns the force
+    (F_x, F_y) [N/m] and the sum of the magnitudes of its pair terms (a round-off scale)."""
+    rx = f["x"][:, None] - w["x"][None, :]
+    ry = f["y"][:, None] - w["y"][None, :]
+    vx = f["u"][:, None] - w["u"][None, :]
+    vy = f["v"][:, None] - w["v"][None, :]
+    r = np.hypot(rx, ry)
+    inside = (r < 2.0 * H) & (r > 0.0)
+    dwdr = ref_dwdr(kernel, np.where(inside, r, H), H)
+    gx = np.where(inside, dwdr * rx / np.where(inside, r, 1.0), 0.0)
+    gy = np.where(inside, dwdr * ry / np.where(inside, r, 1.0), 0.0)
+    ri, rj = f["rho"][:, None], w["rho"][None, :]
+    eta2 = 0.01 * H * H
+    mu = H * (vx * rx + vy * ry) / (r ** 2 + eta2)
+    pi = np.where(mu < 0.0, -alpha * c0 * mu / (0.5 * (ri + rj)), 0.0)
+    press = f["p"][:, None] / ri ** 2 + w["p"][None, :] / rj ** 2
+    coef = -MASS * MASS * (press + wv * pi)
+    lam = wv * MASS * MASS * 4.0 * nu[:, None] * (rx * gx + ry * gy) / ((ri + rj) * (
+        r ** 2 + eta2))
+    fx = coef * gx + lam * vx
+    fy = coef * gy + lam * vy
+    return np.array([fx.sum(), fy.sum()]), float(np.abs(fx).sum() + np.abs(fy).sum())
+
+
+@pytest.mark.parametrize("name", ["wendland", "cubic"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_wall_force_matches_brute_force(name: str, seed: int) -> None:
+    """Every term against the O(n^2) double loop (viscous terms on, a moving wall, per-particle
+    viscosity); 1e-12 of the summed term magnitudes is round-off of a few thousand terms."""
+    rng = np.random.default_rng(seed)
+    f = _particle_set(60, 0.0, 6 * H, 0.0, 4 * H, rng)
+    w = _particle_set(80, -H, 7 * H, -3 * H, 0.5 * H, rng)
+    nu = rng.uniform(0.0, 1e-3, 60)
+    kw = dict(c0=20.0, alpha=0.05, nu=nu, wall_viscosity=0.7, kernel=KINDS[name])
+    want, scale = ref_wall_force(f, w, KINDS[name], 20.0, 0.05, nu, 0.7)
+    got = jd.wall_force(f, w, MASS, H, **kw)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale)
+    # the pairs are there: every fluid particle has wall neighbours in some of them
+    assert scale > 0.0
+
+
+def test_wall_force_is_antisymmetric() -> None:
+    """The same pair terms with the roles swapped give minus the force: what the bed exerts
+    on the water is minus what the water exerts on the bed (each term has a factor r_ij or
+    v_ij and a coefficient symmetric in i, j)."""
+    rng = np.random.default_rng(5)
+    f = _particle_set(50, 0.0, 5 * H, 0.0, 3 * H, rng)
+    w = _particle_set(70, -H, 6 * H, -3 * H, 0.5 * H, rng)
+    kw = dict(c0=20.0, alpha=0.05, nu=4e-4, wall_viscosity=0.6)
+    on_water = np.array(jd.wall_force(f, w, MASS, H, **kw))
+    on_bed = np.array(jd.wall_force(w, f, MASS, H, **kw))
+    _, scale = ref_wall_force(f, w, WENDLAND_C2, 20.0, 0.05, np.full(50, 4e-4), 0.6)
+    np.testing.assert_allclose(on_bed, -on_water, rtol=0, atol=1e-12 * scale)
+    assert np.max(np.abs(on_water)) > 1e-6 * scale  # not trivially zero
+
+
+def _flat_bed(nx: int, depth_rows: int) -> tuple[dict, dict]:
+    """A fluid lattice nx columns by depth_rows rows on a flat bed of 3 layers that reaches 5
+    columns (> 2h) beyond it on both sides, hydrostatic pressure (the walls' extended), at
+    rest, rho0."""
+    fx, fy = np.meshgrid((np.arange(nx) + 0.5) * DX, (np.arange(depth_rows) + 0.5) * DX)
+    bx, by = np.meshgrid((np.arange(-5, nx + 5) + 0.5) * DX, -(np.arange(3) + 0.5) * DX)
+    top = depth_rows * DX
+
+    def state(x, y):
+        x, y = x.ravel(), y.ravel()
+        return {"x": x, "y": y, "u": np.zeros_like(x), "v": np.zeros_like(x),
+                "rho": np.full(x.size, RHO0), "p": RHO0 * G * (top - y)}
+
+    return state(fx, fy), state(bx, by)
+
+
+def test_wall_force_on_a_flat_bed() -> None:
+    """Flat bed, hydrostatic lattice: no horizontal force by symmetry, an upward one. A
+    pressure that rises along the bed (p += G x) gives a drag G V sum_i phi_i on a free-slip
+    bed, phi_i = -sum_j V_j (x_i - x_j)^2 F_ij (the bed's share of i's kernel moment): the
+    p_j term of the pair sum, expanded about x_i, is exact for a linear p. A stream over the
+    bed is free-slip without wall viscosity; with it the bed holds the water back, linearly
+    in the factor."""
+    f, w = _flat_bed(20, 8)
+    fx, fy = jd.wall_force(f, w, MASS, H)
+    assert abs(fx) <= 1e-12 * abs(fy) and fy > 0.0
+    grad = 2e3  # [Pa/m]
+    f["p"] = f["p"] + grad * f["x"]
+    w["p"] = w["p"] + grad * w["x"]
+    rx = f["x"][:, None] - w["x"][None, :]
+    r = np.hypot(rx, f["y"][:, None] - w["y"][None, :])
+    dwdr = ref_dwdr(WENDLAND_C2, r, H)
+    phi = -(DX * DX) * np.sum(rx ** 2 * dwdr / r, axis=1)
+    want = -grad * DX * DX * np.sum(phi)
+    fx, _ = jd.wall_force(f, w, MASS, H)
+    assert fx < 0.0 and fx == pytest.approx(want, rel=1e-10)
+    # the drag per unit pressure rise over the window: an effective depth of 0.217 dx at
+    # h = 1.3 dx (first row 0.212, second 0.005)
+    assert -fx / (grad * 20 * DX) / DX == pytest.approx(0.2171, abs=1e-3)
+    f, w = _flat_bed(20, 8)
+    f["u"] = np.full(f["x"].size, 1.5)
+    visc = dict(c0=20.0, alpha=0.05, nu=1e-3)
+    assert abs(jd.wall_force(f, w, MASS, H, **visc)[0]) <= 1e-12 * abs(fy)
+    drag = [jd.wall_force(f, w, MASS, H, wall_viscosity=k, **visc)[0] for k in (0.5, 1.0)]
+    assert drag[1] < 0.0 and drag[1] == pytest.approx(2.0 * drag[0], rel=1e-10)
+
+
+def test_wall_force_is_the_solvers_force_on_the_water() -> None:
+    """The solver's own accelerations: the fluid-fluid pair terms cancel in sum_i m a_i, so
+    sum_i m (a_i - g) over the fluid is the walls' force on it (pressure, artificial and
+    laminar viscosity with a wall factor, Wendland C2). 1e-9 of it: far above the round-off
+    of the cancelling pair terms (~1e-16 of ~1e5 N/m of their magnitudes) and far below a
+    missing or mis-scaled term (O(1))."""
+    from sph.particles import Particles
+    from sph.simulation import Domain, Scheme, Simulation
+
+    rng = np.random.default_rng(11)
+    fxy = np.meshgrid((np.arange(20) + 0.5) * DX, (np.arange(8) + 0.5) * DX)
+    fx = fxy[0].ravel() + rng.uniform(-0.2, 0.2, 160) * DX
+    fy = fxy[1].ravel() + rng.uniform(-0.2, 0.2, 160) * DX
+    bxy = np.meshgrid((np.arange(-4, 24) + 0.5) * DX, -(np.arange(3) + 0.5) * DX)
+    nb = bxy[0].size
+    x = np.concatenate([fx, bxy[0].ravel()])
+    y = np.concatenate([fy, bxy[1].ravel()])
+    n = x.size
+    u = np.concatenate([rng.normal(1.0, 0.5, 160), np.zeros(nb)])
+    v = np.concatenate([rng.normal(0.0, 0.5, 160), np.zeros(nb)])
+    rho = RHO0 * (1.0 + rng.uniform(-0.01, 0.01, n))
+    kind = np.concatenate([np.full(160, FLUID), np.full(nb, BOUNDARY)]).astype(np.int8)
+    scheme = Scheme(dx=DX, c0=20.0, alpha=0.05, nu0=1e-3, eps_xsph=0.0, wall_viscosity=0.6,
+                    gravity=(0.0, -G), rho0=RHO0)
+    sim = Simulation(Particles(x, y, u, v, rho, kind, np.arange(n)), scheme,
+                     Domain(xmin=-0.1, xmax=0.35, ymin=-0.1, ymax=0.3, bottom=0.0), threads=1,
+                     check_energy=False)
+    sim._sort()  # one force evaluation of the current state, as a step does
+    sim._rates(sim.p.u, sim.p.v, sim.p.rho)
+    p = sim.p
+    pres = sim.pressure()
+    f, b = p.kind == FLUID, p.kind == BOUNDARY
+    want = scheme.mass * np.array([np.sum(sim.ax[f] - scheme.gravity[0]),
+                                   np.sum(sim.ay[f] - scheme.gravity[1])])
+
+    def pick(sel):
+        return {"x": p.x[sel], "y": p.y[sel], "u": p.u[sel], "v": p.v[sel], "rho": p.rho[sel],
+                "p": pres[sel]}
+
+    got = jd.wall_force(pick(f), pick(b), scheme.mass, scheme.h, c0=scheme.c0,
+                        alpha=scheme.alpha, nu=scheme.nu0,
+                        wall_viscosity=scheme.wall_viscosity)
+    np.testing.assert_allclose(got, want, rtol=1e-9)
+    # and the wall factor matters here: without it the force differs by far more
+    free = jd.wall_force(pick(f), pick(b), scheme.mass, scheme.h, c0=scheme.c0,
+                         alpha=scheme.alpha, nu=scheme.nu0)
+    assert abs(free[0] - want[0]) > 1e-3 * abs(want[0])
+
+
+def test_wall_force_rejects_bad_input() -> None:
+    f, w = _flat_bed(4, 3)
+    with pytest.raises(HydraulicInputError, match="fluid"):
+        jd.wall_force({"x": f["x"]}, w, MASS, H)
+    with pytest.raises(HydraulicInputError, match="wall\\['y'\\]"):
+        jd.wall_force(f, w | {"y": w["y"][:-1]}, MASS, H)
+    with pytest.raises(HydraulicInputError, match=">= 0"):
+        jd.wall_force(f, w, MASS, H, wall_viscosity=-1.0)
+    with pytest.raises(HydraulicInputError, match="kernel"):
+        jd.wall_force(f, w, MASS, H, kernel=7)
+    assert jd.wall_force({k: v[:0] for k, v in f.items()}, w, MASS, H) == (0.0, 0.0)
+
+
+def test_rise_end_on_a_falling_tail_and_on_a_level_one() -> None:
+    """The end of the rise is where the mean depth reaches 98 % of its largest value: on a
+    tanh rise to a level tail, at the analytic point; on a rise followed by a falling tail
+    (a corrugated bed's drag), still found, where the levelling point is not."""
+    x = np.linspace(0.0, 4.0, 801)
+    y1, y2, x0, w = 0.1, 0.5, 1.0, 0.3
+    rise = y1 + (y2 - y1) * 0.5 * (1.0 + np.tanh((x - x0) / w))
+    # the depth reaches 0.98 y2 where tanh = 2 (0.98 y2 - y1) / (y2 - y1) - 1 (the tail's
+    # maximum is y2 to 1e-8 at x = 4 m, 10 w past the rise)
+    xe = x0 + w * np.arctanh(2.0 * (0.98 * y2 - y1) / (y2 - y1) - 1.0)
+    got = jd.rise_end(x, rise, 0.0, 0.5)
+    assert got.found and got.x_end == pytest.approx(xe, abs=2 * (x[1] - x[0]))
+    assert got.length == pytest.approx(got.x_end - 0.5)
+    falling = rise - 0.025 * np.clip(x - 2.0, 0.0, None)  # slope -0.025 past x = 2 m
+    assert not jd.levelling_point(x, falling, 0.0, 0.5, float(falling[-1])).found
+    got_f = jd.rise_end(x, falling, 0.0, 0.5)
+    assert got_f.found and got_f.x_end == pytest.approx(xe, abs=0.05)
+    assert not jd.rise_end(x, rise, 0.0, math.nan).found
+    assert jd.rise_end(x, np.full_like(x, np.nan), 0.0, 0.5).reason
+    with pytest.raises(HydraulicInputError):
+        jd.rise_end(x, rise, 0.0, 0.5, band=1.5)

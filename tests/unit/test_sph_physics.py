@@ -69,8 +69,10 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
                      mass: float = MASS, c0: float = C0, eps: float = EPS_XSPH,
                      b: float = B, nu0: float = 0.0, period: float = 0.0,
                      wall_visc: float = 1.0, wall_delta: float = 1.0,
-                     hydro: tuple[float, float] = (0.0, 0.0)) -> tuple[dict, dict]:
-    """All outputs of :func:`sph.physics.interactions` from pair matrices.
+                     hydro: tuple[float, float] = (0.0, 0.0),
+                     nu_p: np.ndarray | None = None) -> tuple[dict, dict]:
+    """All outputs of :func:`sph.physics.interactions` from pair matrices (`nu_p`: the
+    per-particle viscosity, nu_ij = (nu_i + nu_j) / 2, nu_i across a wall).
 
     Pairs of two BOUNDARY particles are left out, as in the loop (and DualSPHysics): between
     them v_ij = 0 in a run, so only density diffusion would act, between wall particles.
@@ -114,8 +116,10 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
     apx, apy = -pcoef * gwx, -pcoef * gwy
     avx, avy = -mass * pi_ij * gwx, -mass * pi_ij * gwy
     # laminar viscosity (Lo & Shao 2002): m 4 nu0 r.gradW / ((rho_i + rho_j)(r^2 + eta^2)) v_ij
-    lam = np.where(nb, mass * 4.0 * nu0 * (rx * gwx + ry * gwy) / ((rho_i + rho_j)
-                                                                  * (r2 + eta2)), 0.0)
+    nu_ij = np.full((n, n), nu0) if nu_p is None else np.where(
+        bnd[None, :], nu_p[:, None], 0.5 * (nu_p[:, None] + nu_p[None, :]))
+    lam = np.where(nb, mass * 4.0 * nu_ij * (rx * gwx + ry * gwy) / ((rho_i + rho_j)
+                                                                    * (r2 + eta2)), 0.0)
     lam = np.where(bnd[None, :], wall_visc * lam, lam)  # scaled across fluid-wall pairs too
     avx, avy = avx + lam * vx, avy + lam * vy
     # XSPH
@@ -161,7 +165,8 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
                      gy: float = GRAV[1], h: float = H, mass: float = MASS,
                      nu0: float = 0.0, period: float = 0.0, fn=None,
                      wall_visc: float = 1.0, wall_delta: float = 1.0,
-                     hydro: tuple[float, float] = (0.0, 0.0)) -> dict[str, np.ndarray]:
+                     hydro: tuple[float, float] = (0.0, 0.0),
+                     nu_p: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Outputs of interactions on arrays already sorted by ``ns``; outputs start as NaN so that
     an entry the kernel fails to write shows. pr2 and vol are the reference's (the EOS and
     pressure_terms are tested separately), so both sides see the same inputs."""
@@ -176,7 +181,7 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
        ns.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, out["drho"], out["ax"], out["ay"],
        out["xu"], out["xv"], out["visc_max"], out["power_visc"], np.full((n, 8), np.nan),
        wall_visc, wall_delta,
-       hydro[0], hydro[1])
+       hydro[0], hydro[1], None, nu_p)
     return out
 
 
@@ -342,6 +347,36 @@ def test_wall_viscosity_factor_matches_reference(wall_visc: float, nu0: float) -
             lam_full, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=KINDS[name],
                                            delta=0.1, nu0=nu0, alpha=0.0)
             assert np.max(np.abs(lam["ax"] - lam_full["ax"])) > 0.0
+
+
+@pytest.mark.parametrize("name", sorted(KINDS))
+@pytest.mark.parametrize("wall_visc", [0.0, 0.3])
+def test_per_particle_viscosity_matches_reference(name: str, wall_visc: float) -> None:
+    """A per-particle viscosity (the mixing-length closure's, sph.closures) enters the laminar
+    term as nu_ij = (nu_i + nu_j) / 2, and nu_i (times wall_visc) across a wall, on both
+    kernels' paths, against the pair-matrix reference; a uniform nu_p is the scheme's nu0."""
+    x0, y0, u0, v0, rho0, kind0 = random_set(120, 13)
+    nu_p0 = np.random.default_rng(5).uniform(0.0, 2e-2, x0.size)
+    kernel = KINDS[name]
+    ref, scale = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
+                                  alpha=0.0, wall_visc=wall_visc, nu_p=nu_p0)
+    x, y, u, v, rho, kind = (a.copy() for a in (x0, y0, u0, v0, rho0, kind0))
+    ns = search_for(x, y, H, 1.0)
+    perm = ns.sort(x, y, u, v, rho, kind).copy()
+    got = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, alpha=0.0,
+                           wall_visc=wall_visc, nu_p=nu_p0[perm].copy())
+    assert_matches(got, {k: a[perm] for k, a in ref.items()},
+                   {k: a[perm] for k, a in scale.items()})
+    # the field matters: a uniform viscosity of the same mean gives other accelerations
+    flat, _ = ref_interactions(x0, y0, u0, v0, rho0, kind0, kernel=kernel, delta=0.1,
+                               alpha=0.0, wall_visc=wall_visc, nu0=float(nu_p0.mean()))
+    assert np.max(np.abs(flat["ax"] - ref["ax"])) > 1e-3 * np.max(scale["ax"])
+    uniform = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, alpha=0.0,
+                               wall_visc=wall_visc, nu_p=np.full(x.size, 2e-2))
+    same = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, alpha=0.0,
+                            wall_visc=wall_visc, nu0=2e-2)
+    for k in OUTPUTS:
+        np.testing.assert_array_equal(uniform[k], same[k])
 
 
 @pytest.mark.parametrize("wall_delta", [0.0, 0.3])

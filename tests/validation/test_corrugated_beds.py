@@ -1,18 +1,35 @@
-"""The four beds at 5 particles per y1 against the published direction of the corrugated-bed
-findings (slow: four SPH flume runs, about 8 minutes of CPU on one thread).
+"""The four beds at 5 particles per y1 under one closure, against the corrugated-bed findings
+(slow: the corrugated suite's quick settings, four SPH flume runs of 6 s, about 12 minutes of
+CPU on one thread).
 
 The laboratory studies of data/corrugated_bed_findings.csv (Ead & Rajaratnam 2002; Izadjoo &
-Shafai-Bejestan 2007; the Mashhad sinusoidal-bed study) find the tailwater that holds a jump
-on a corrugated bed about 20 % lower than on a smooth bed at the same inflow. The direction
-is checked, not the size: a corrugated bed's tailwater must lie below the smooth bed's by more
-than the SPH scatter of the difference (the stds over the averaging window, propagated:
-``validation.corrugated_suite.relative_change``), i.e. ``change + scatter < 0``. The tailwater
-is the flume's steadiest measure: its std over the window was 2.1-4.4 % of the mean in the
-quick-report runs (docs/validation.md, "Corrugated beds"), so the propagated scatter of the
-change is about 5 %, a quarter of the published 20 %: a drop of that size would show.
+Shafai-Bejestan 2007; the Mashhad sinusoidal-bed study) find, at the same inflow, the
+tailwater that holds a jump on a corrugated bed about 20 % lower than on a smooth bed, the
+jump 35-50 % shorter, more energy dissipated and an integrated bed shear about 10 times the
+smooth bed's. The checks, each bed against the suite's own smooth bed under the same closure
+(``validation.defaults.CORRUGATED_VISCOSITY``, the mixing length):
+
+- the required tailwater 10-30 % below the smooth bed's: "about 20 %" of the studies with
+  the +-10 points their rounding and their spread over beds and Froude numbers allow;
+- the jump (to the end of the mean surface's rise) at least 25 % shorter: half the smallest
+  published shortening (35 %) would still be a shortening that the length's scatter (the
+  smooth bed's rise length moves by 0.1-0.3 m between closures, 10-25 %) cannot fake;
+- E_L/E1 above the smooth bed's;
+- the bed force as a shear coefficient eps > 1, and within 15 % of the momentum defect of
+  the same window (eps from M1 - M2): the momentum balance closes. 15 %: the two measures
+  differ by the bed particles' share of the water's pressure gradient (about 0.5 on the
+  smooth bed at this resolution, docs/flume.md "Measuring"), 6 % of an eps of 8, plus the
+  window's scatter of M1 - M2 (std 0.3-0.4 in eps units).
+
+Measured (docs/findings/2026-12-22-mixing-length-closure.md, one realisation each):
+tailwater -13.5 / -18.6 / -12.3 % (triangular / trapezoidal / sinusoidal), rise length
+-70 to -76 %, E_L/E1 +0.09 to +0.11, eps 8.3 / 8.8 / 8.3 against 7.8 / 7.7 / 7.4 from the
+momentum fluxes.
 """
 
 from __future__ import annotations
+
+import math
 
 import pytest
 
@@ -20,13 +37,9 @@ from validation import corrugated_suite as cs
 
 pytestmark = pytest.mark.slow
 
-# measured (docs/validation.md, "Corrugated beds"; the quick settings, one thread): with the
-# surface outlet (until 2026-12-21) no bed's tailwater was below the smooth bed's (+0.9, -2.0,
-# +0.8 % +- 5 %; these were strict xfails); with the momentum outlet all three are (-6.8 +- 3.0,
-# -6.1 +- 1.8, -4.7 +- 2.3 %), so the markers went. Not robust yet: at 10 particles per y1 over
-# 4 s the same beds needed 3-6 % *more* than the smooth bed (docs/flume.md), and neither
-# resolution's controller has converged by the end of its run
-NOT_LOWER: dict[str, pytest.MarkDecorator] = {}
+TAILWATER_BAND = (-30.0, -10.0)  # % change from the smooth bed (module docstring)
+SHORTER_BY = -25.0  # % change of the jump length, at least
+EPS_AGREEMENT = 0.15  # relative difference of eps and eps_momentum, at most
 
 
 @pytest.fixture(scope="module")
@@ -35,19 +48,45 @@ def suite() -> dict:
     return cs.corrugated_suite(**s, threads=1)
 
 
+def _claim(suite: dict, bed: str, claim: str) -> dict:
+    return next(r for r in suite["claims"] if r["bed"] == bed and r["claim"] == claim)
+
+
 def test_every_bed_ran_and_kept_its_mass(suite: dict) -> None:
     for bed, rec in suite["beds"].items():
         assert "error" not in rec, f"{bed}: {rec.get('error')}"
-        # the issue's mass-balance target (tests/validation/test_sph_flume_accuracy.py)
+        # the mass-balance target of tests/validation/test_sph_flume_accuracy.py
         assert abs(rec["summary"]["mass_balance_error"]) < 0.005, bed
 
 
-@pytest.mark.parametrize("bed", [pytest.param(b, marks=NOT_LOWER[b]) if b in NOT_LOWER
-                                 else b for b in cs.CORRUGATED_BEDS])
+@pytest.mark.parametrize("bed", cs.CORRUGATED_BEDS)
 def test_corrugated_tailwater_lower_than_smooth(suite: dict, bed: str) -> None:
-    row = next(r for r in suite["claims"] if r["bed"] == bed and r["claim"] == "tailwater")
+    row = _claim(suite, bed, "tailwater")
     assert row["change"] is not None
-    assert row["change"] + row["change_std"] < 0.0, (
+    lo, hi = TAILWATER_BAND
+    assert lo <= row["change"] <= hi, (
         f"{bed}: tailwater {row['value']:.4f} +- {row['value_std']:.4f} m vs smooth "
         f"{row['smooth']:.4f} +- {row['smooth_std']:.4f} m: {row['change']:+.1f} +- "
         f"{row['change_std']:.1f} %")
+
+
+@pytest.mark.parametrize("bed", cs.CORRUGATED_BEDS)
+def test_corrugated_jump_shorter_than_smooth(suite: dict, bed: str) -> None:
+    row = _claim(suite, bed, "jump_length")
+    assert row["change"] is not None, f"{bed}: no jump length ({row['reason']})"
+    assert row["change"] <= SHORTER_BY, f"{bed}: {row['change']:+.1f} %"
+
+
+@pytest.mark.parametrize("bed", cs.CORRUGATED_BEDS)
+def test_corrugated_bed_dissipates_more(suite: dict, bed: str) -> None:
+    row = _claim(suite, bed, "EL_over_E1")
+    assert row["value"] > row["smooth"], f"{bed}: {row['value']:.3f} vs {row['smooth']:.3f}"
+
+
+@pytest.mark.parametrize("bed", cs.CORRUGATED_BEDS)
+def test_bed_shear_closes_the_momentum_balance(suite: dict, bed: str) -> None:
+    s = suite["beds"][bed]["summary"]
+    eps, eps_m = float(s["eps"]), float(s["eps_momentum"])
+    assert math.isfinite(eps) and eps > 1.0, f"{bed}: eps = {eps:.2f}"
+    assert abs(eps - eps_m) <= EPS_AGREEMENT * eps, (
+        f"{bed}: eps {eps:.2f} from the bed force, {eps_m:.2f} from M1 - M2")
