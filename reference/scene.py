@@ -46,6 +46,7 @@ __all__ = [
     "GATE_CONTRACTION_MIN",
     "MIN_PARTICLES_PER_WAVELENGTH",
     "SPH_BOUNDARIES",
+    "SPH_STOPS",
     "SPH_VISCOSITIES",
     "Case",
     "Channel",
@@ -64,6 +65,7 @@ __all__ = [
 CONTROL_KINDS: tuple[str, ...] = ("depth", "tailgate", "weir")
 SPH_VISCOSITIES: tuple[str, ...] = ("artificial", "sps", "eddy", "mixing_length")
 SPH_BOUNDARIES: tuple[str, ...] = ("dynamic", "repulsive")
+SPH_STOPS: tuple[str, ...] = ("steady", "fixed")
 DEFAULT_PARTICLES_PER_Y1 = 10.0
 # Bed ends may exceed the channel end by this relative round-off (start + n s, scale-free input).
 _END_TOL = 1e-12
@@ -692,9 +694,15 @@ class SphNumerics:
     cfl : float
         CFL factor of the time step, in (0, 1]; default 0.2.
     t_end : float or None
-        Simulated time [s], > 0; None lets the solver choose.
+        Simulated time [s], > 0 (with ``stop = "steady"``: the most); None lets the solver
+        choose.
     average : float or None
-        Length of the time-averaging window at the end of the run [s], > 0, <= t_end.
+        Length of the time-averaging window at the end of the run [s], > 0, <= t_end (with
+        ``stop = "steady"``: the shortest window).
+    stop : {"steady", "fixed"}
+        When a flume run ends: once the jump has settled and the averaged y2 has converged
+        (``"steady"``, :mod:`sph.stopping`, with ``t_end`` as the cap), or at ``t_end``
+        (``"fixed"``). A reservoir release always runs to ``t_end``.
     output_every : float or None
         Interval between snapshots [s], > 0; None writes none.
     threads : int or None
@@ -713,6 +721,7 @@ class SphNumerics:
     cfl: float = 0.2
     t_end: float | None = None
     average: float | None = None
+    stop: str = "steady"
     output_every: float | None = None
     threads: int | None = None
     eddy_coefficient: float = 0.05
@@ -733,6 +742,7 @@ class SphNumerics:
                                    ("cfl", "", {"gt": 0.0, "le": 1.0})))
         _choice(where, "viscosity", self.viscosity, SPH_VISCOSITIES)
         _choice(where, "boundary", self.boundary, SPH_BOUNDARIES)
+        _choice(where, "stop", self.stop, SPH_STOPS)
         if self.threads is not None:
             _int(where, "threads", self.threads, 1)
         if self.average is not None and self.t_end is not None and self.average > self.t_end:
@@ -1090,7 +1100,7 @@ def _build(d: dict[str, Any], base_dir: Path) -> Case:
     sp, sw = nm.sub("sph"), nm.sub("swe1d")
     if "threads" in sp:  # a given key is an integer (None, "default", is not a TOML value)
         _int("[numerics.sph]", "threads", sp.raw["threads"], 1)
-    sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "threads")
+    sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "stop", "threads")
                              else sp.real(k))
                          for k in sp.raw})
     swe1d = Swe1dNumerics(**{k: (sw.raw[k] if k == "cells" else sw.real(k)) for k in sw.raw})

@@ -275,7 +275,7 @@ def advance(sim: Simulation, t_end: float, progress: Any,
         checkpoint.state = state
         checkpoint.resolve(t_end)
         sim.checkpointer = checkpoint
-    if sim.t < t_end - 1e-12:
+    if sim.t < t_end - 1e-12 and not getattr(sim, "stop_requested", False):
         sim.run(t_end, progress=progress)
     if checkpoint is not None:
         checkpoint.write(sim, finished=True)

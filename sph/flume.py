@@ -31,6 +31,7 @@ import numpy as np
 from scipy.interpolate import griddata
 from scipy.ndimage import median_filter
 
+from reference.bed import SHAPES
 from reference.errors import HydraulicInputError
 from reference.hydraulics import (
     belanger,
@@ -48,6 +49,7 @@ from sph.particles import Particles, hydrostatic_density
 from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
 from sph.resources import ParticleEstimate, bed_extras, check_memory
 from sph.simulation import Callback, Domain, Scheme, Simulation
+from sph.stopping import FIXED, SteadyStop, StopState
 from sph.walls import distance_to_polyline, polyline_walls
 
 if TYPE_CHECKING:
@@ -57,6 +59,15 @@ if TYPE_CHECKING:
 BUFFER_COLUMNS = 4  # inflow buffer width in dx (>= 3 covers 2h = 2.6 dx)
 OUTFLOW_COLUMNS = 4  # outflow buffer length in dx
 WALL_LAYERS = 3
+# Toe-to-outlet reach on a corrugated bed, in Silvester's smooth-bed jump lengths (plus y2).
+# The mean surface's rise ends within 0.35 m (0.12 L_j) of the toe at 5 and 11 particles per
+# y1 (docs/flume.md, "The corrugated beds' domain"): with half of L_j the y2 section (one y2
+# before the outlet) lies 1.1 m, three rise lengths, past it. The bed's drag goes on lowering
+# the surface past the jump, so a longer reach adds the friction loss of more channel to the
+# outlet's tailwater, not to the jump's y2; y2 moved by 1.5 % (5 per y1, inside its 3.8 %
+# std) and 0.1 % (11 per y1) from the full reach, for a third fewer particles
+CORRUGATED_REACH = 0.5
+CORRUGATED_SHAPES = tuple(s for s in SHAPES if s != "smooth")
 VISCOSITIES = CLOSURES  # Flume.viscosity (sph.closures)
 EDDY_ON_A_BED = (
     "flume: viscosity = 'eddy' on a corrugated or profiled bed is not validated: at 10 "
@@ -90,7 +101,9 @@ class Flume:
     x_toe : float or None
         Initial (and, with ``hold_toe``, target) toe position [m]; default max(8 y1, y2).
     reach_down : float or None
-        Toe to outlet [m]; default L_j + y2.
+        Toe to outlet [m]; default L_j + y2 on a smooth or profiled bed,
+        ``CORRUGATED_REACH`` L_j + y2 on a corrugated one (L_j: Silvester's smooth-bed
+        length), where the jump is shorter and y2 is measured just past it.
     hold_toe : bool
         Run the tailwater controller (:class:`TailwaterController`) to hold the toe at x_toe.
     c0_over_v1 : float
@@ -158,8 +171,8 @@ class Flume:
         What the outlet condition holds at the tailwater y_t (:mod:`sph.open_boundary`):
         "momentum" (the default: the momentum depth of the water reaching the outlet, so
         that the outlet holds the momentum flux of a uniform stream y_t deep, the far field
-        of a frictionless channel) or "surface" (its surface level, the law until
-        2026-12-21; measured against each other in docs/flume.md, "Where it fails").
+        of a frictionless channel) or "surface" (its surface level, the earlier law;
+        measured against each other in docs/flume.md, "Where it fails").
     """
 
     y1: float
@@ -290,8 +303,10 @@ class Flume:
     @property
     def x_out(self) -> float:
         """Outlet section [m] (a multiple of dx, so the lattice fills the reach exactly)."""
-        reach = self.reach_down if self.reach_down is not None else (
-            self.jump_len + self.y2_belanger)
+        reach = self.reach_down
+        if reach is None:
+            corrugated = getattr(self.bed, "shape", "smooth") in CORRUGATED_SHAPES
+            reach = (CORRUGATED_REACH if corrugated else 1.0) * self.jump_len + self.y2_belanger
         return math.ceil((self.toe + reach) / self.dx) * self.dx
 
     @property
@@ -514,6 +529,7 @@ class FlumeProbe:
     window_eta: list[np.ndarray] | None = None
     window_us: list[np.ndarray] | None = None
     bed_ids: np.ndarray | None = None
+    stop: StopState | None = None  # a run that stops when converged (sph.stopping)
 
     def __init__(self, setup: FlumeSetup, controller: TailwaterController | None) -> None:
         self.setup = setup
@@ -583,6 +599,12 @@ class FlumeProbe:
             "M1": self.band_momentum(sim, pres, x1, fl.y1_eff),
             "bed_force": self.bed_drag(sim, pres, x1, self.x2),
         } | self.section_momentum(sim, pres))
+        if self.stop is not None:
+            start, done = self.stop.update(*(np.array([r[k] for r in self.rows]) for k in
+                                             ("t", "x_toe", "tailwater", "y2")))
+            if start:
+                self.average_from = sim.t
+            sim.stop_requested = sim.stop_requested or done
         if sim.t >= self.average_from:
             ok = np.isfinite(prof.eta)
             self.eta_sum[ok] += prof.eta[ok]
@@ -758,22 +780,27 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
               snapshots: Callable[[Simulation], None] | None = None,
               snapshot_every: float | None = None, fields: bool = False,
               checkpoint: Checkpointer | None = None,
-              resume: str | Path | None = None) -> FlumeRun:
-    """Run the flume to t_end [s] and measure the jump, averaged over the last `average` [s].
+              resume: str | Path | None = None,
+              steady: bool | SteadyStop = False) -> FlumeRun:
+    """Run the flume to t_end [s] and measure the jump, averaged over the last `average` [s]
+    (or, with `steady`, until the jump has settled and y2's mean has converged).
 
     Parameters
     ----------
     flume : Flume
         The flume.
     t_end : float, optional
-        Simulated time [s]; default 60 sqrt(y1/g) (6.1 s at y1 = 0.1 m) plus `average`.
+        Simulated time [s] (with `steady`: the most); default 60 sqrt(y1/g) (6.1 s at
+        y1 = 0.1 m) plus `average`.
     average : float, optional
         Averaging window at the end of the run [s]; default 40 sqrt(y1/g) (4.0 s at
-        y1 = 0.1 m).
+        y1 = 0.1 m). With `steady`: the shortest window, default 20 sqrt(y1/g).
     threads : int, optional
         Numba threads.
     progress : callable, optional
-        progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`.
+        progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`. With `steady`, an
+        object with a ``note`` attribute gets the stop's state line
+        (:meth:`sph.stopping.StopState.describe`) there before each call.
     snapshots : callable, optional
         A callback fn(sim) (e.g. :class:`sph.output.SnapshotWriter`) fired every
         `snapshot_every` seconds.
@@ -786,6 +813,12 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         A folder holding a flume checkpoint: continue that run (its flume, t_end, average and
         snapshot writer; `flume`, `t_end`, `average`, `snapshots` are then ignored; `threads`
         None keeps the checkpoint's).
+    steady : bool or SteadyStop
+        Stop once the jump has settled and y2's window mean has converged
+        (:meth:`sph.stopping.SteadyStop.for_flume`: the toe within y1 of its target and the
+        tailwater drifting by <= 0.5 % over 10 sqrt(y1/g), then y2's standard error <= 1 %),
+        with `t_end` as the cap (default 100 sqrt(y1/g)); the summary's ``stop_reason`` says
+        how the run ended. A :class:`~sph.stopping.SteadyStop` sets other rules.
 
     Returns
     -------
@@ -797,7 +830,12 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         return _advance_flume(sim, st["flume"], st["setup"], st["probe"], st["t_end"],
                               st["average"], progress, fields, checkpoint)
     scale = math.sqrt(flume.y1 / flume.g)
-    average = 40.0 * scale if average is None else float(average)
+    if steady and t_end is None:  # the cap: the fixed run's default length
+        t_end = 100.0 * scale if average is None else 60.0 * scale + float(average)
+    if average is None:
+        average = steady.average if isinstance(steady, SteadyStop) else (
+            (20.0 if steady else 40.0) * scale)
+    average = float(average)
     t_end = 60.0 * scale + average if t_end is None else float(t_end)
     if not (math.isfinite(t_end) and t_end > 0 and 0 < average < t_end):
         raise HydraulicInputError(f"flume run: need 0 < average ({average} s) < t_end "
@@ -813,7 +851,13 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
                                          t_start=flume.control_start * scale,
                                          y_min=1.2 * flume.y1_eff, y_max=1.5 * yt)
     probe = FlumeProbe(setup, controller)
-    probe.average_from = t_end - average
+    if steady:
+        rule = steady if isinstance(steady, SteadyStop) else SteadyStop.for_flume(
+            flume.y1_eff, flume.g, flume.control_start * scale if flume.hold_toe else 0.0,
+            average)
+        probe.stop = StopState(rule, flume.toe if flume.hold_toe else None, t_end)
+    else:
+        probe.average_from = t_end - average
     sample_every = SAMPLE_EVERY_Y1 * scale
     callbacks = [Callback(sample_every, probe)]
     if snapshots is not None:
@@ -829,20 +873,36 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
                    fields: bool, checkpoint: Checkpointer | None) -> FlumeRun:
     """Run a built (or restored) flume simulation to t_end and measure it."""
     ob = setup.open_boundaries
+    stop = probe.stop
+    if stop is not None and progress is not None and hasattr(progress, "note"):
+        shown = progress
+
+        def progress(t: float, t_end: float, n: int, wall: float) -> None:
+            shown.note = stop.describe()
+            shown(t, t_end, n, wall)
+
     advance(sim, t_end, progress, checkpoint, {"flume": flume, "setup": setup, "probe": probe,
                                                "t_end": t_end, "average": average})
     stats = sim.stats
     # rows sampled before a restored run gained a measure (an older checkpoint) read NaN
     series = {k: np.array([r.get(k, math.nan) for r in probe.rows]) for k in probe.rows[-1]}
     profile = {"x": probe.xc} | probe.surface_profile()
-    summary = summarise(flume, series, t_end - average, t_end, profile,
-                        probe.surface_batches(), reach_end=probe.x2)
+    # the window: the last `average` seconds of a fixed-time run, or from the settling time
+    # to the stop of a steady one
+    t0 = probe.average_from if math.isfinite(probe.average_from) else sim.t - average
+    summary = summarise(flume, series, t0, sim.t, profile, probe.surface_batches(),
+                        reach_end=probe.x2)
+    summary.update({
+        "stop_reason": stop.reason if stop is not None else FIXED,
+        "t_settled": stop.t_settled if stop is not None else None,
+        "y2_standard_error": stop.y2_standard_error if stop is not None else None,
+        "t_cap": t_end})
     summary.update(ob.mass_balance(sim))
     n_active = int(np.count_nonzero(sim.p.kind != INACTIVE))
     summary.update({
         "n_particles": n_active, "n_fluid": int(np.count_nonzero(sim.p.kind == FLUID)),
-        "n_pool": sim.p.n - n_active, "n_steps": stats.n_steps, "t_end": t_end,
-        "average_window_s": average, "wall_time_s": stats.wall_time_s,
+        "n_pool": sim.p.n - n_active, "n_steps": stats.n_steps, "t_end": sim.t,
+        "average_window_s": sim.t - t0, "wall_time_s": stats.wall_time_s,
         "particle_steps_per_s": stats.particle_steps_per_s, "threads": sim.threads,
         "dx": flume.dx, "particles_per_y1": flume.y1_eff / flume.dx, "c0": flume.c0,
         "viscosity": flume.viscosity, "laminar_viscosity": flume.laminar_viscosity,

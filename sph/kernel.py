@@ -48,7 +48,8 @@ _ALPHA_CUBIC = 10.0 / (7.0 * math.pi)  # alpha_D h^2
 
 # LLVM fast-math without the no-NaN/no-inf assumptions: NaN must survive to the health check.
 # "reassoc" lets LLVM vectorise the neighbour sums (without it the dam break ran x0.70, the
-# flume x0.77; 2026-12-21), at a price: the pair loop a process compiles and the one it loads
+# flume x0.77: docs/findings/2026-12-21-sph-compile-reproducibility.md), at a price: the pair
+# loop a process compiles and the one it loads
 # from Numba's cache round differently in the last bit, so the first run after an install and
 # the later ones differ by rounding (tests/regression/test_compile_determinism.py, docs/sph.md).
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}

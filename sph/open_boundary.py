@@ -32,7 +32,7 @@ and which give the fluid near the end a full kernel support.
   h_o is the window's *momentum depth* (``outlet_depth = "momentum"``, the default): the
   depth of the uniform, hydrostatic stream with the window's momentum flux
   ``M = sum V (u^2 + p/rho) / w`` and discharge (:func:`reference.hydraulics.subcritical_depth`),
-  or its surface level (``"surface"``, the law until 2026-12-21). A tailwater is the depth of
+  or its surface level (``"surface"``, the earlier law). A tailwater is the depth of
   the uniform stream far downstream, and on a frictionless bed M is conserved from the outlet
   to there, so the momentum law holds M(y_t); the surface law held y_t as the *surface* of
   water that still carries the jump's near-bed jet (momentum coefficient 1.4-1.9), i.e. a
@@ -56,12 +56,13 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from reference.errors import HydraulicInputError
 from sph.jump_diagnostics import uniform_stream_depth
 from sph.kernel import particle_mass
 from sph.particles import hydrostatic_density
-from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW, equation_of_state
+from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW, tait_pressure
 
 if TYPE_CHECKING:
     from sph.simulation import Simulation
@@ -71,8 +72,110 @@ OUTLET_WINDOW = 4  # width of the outlet depth window in dx
 OUTLET_DEPTHS = ("momentum", "surface")  # what h_o of the outlet condition is
 
 
+# -- per-step kernels: one pass over the particle arrays each (the masks they replace made
+# 15 passes a step, 15 % of a flume step's wall time at 5 particles per y1) ---------------------
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _hydrostatic(depth: float, rho0: float, b: float, g: float) -> float:
+    """Density [kg/m^3] whose Tait pressure is rho0 g depth (:func:`hydrostatic_density`)."""
+    return rho0 * (1.0 + rho0 * g * max(depth, 0.0) / b) ** (1.0 / GAMMA)
+
+
+@njit(cache=True, error_model="numpy")
+def inflow_pass(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: np.ndarray,
+                kind: np.ndarray, x_in: float, v1: float, top: float, rho0: float, b: float,
+                g: float) -> int:
+    """Move the inflow buffer rigidly, convert buffer particles past ``x_in`` to FLUID and
+    reset the hydrostatic density under the inflow surface ``top`` [m] of the buffer and of
+    the walls upstream of x_in (Tait constant b [Pa]); arrays of shape (n,), written in place.
+    Returns the number converted."""
+    n_in = 0
+    for i in range(x.shape[0]):
+        k = kind[i]
+        if k == INFLOW:
+            u[i] = v1
+            v[i] = 0.0
+            if x[i] >= x_in:
+                kind[i] = FLUID
+                n_in += 1
+            else:
+                rho[i] = _hydrostatic(top - y[i], rho0, b, g)
+        elif k == BOUNDARY and x[i] < x_in:
+            rho[i] = _hydrostatic(top - y[i], rho0, b, g)
+    return n_in
+
+
+@njit(cache=True, error_model="numpy")
+def outlet_pass(x: np.ndarray, kind: np.ndarray, x_out: float, width: float,
+                window: np.ndarray) -> tuple[int, int]:
+    """Convert FLUID particles past ``x_out`` to OUTFLOW and list, in index order, the FLUID
+    particles of the window [x_out - width, x_out) into ``window`` (shape (n,)).
+    Returns (converted, listed)."""
+    n_out = 0
+    m = 0
+    x0 = x_out - width
+    for i in range(x.shape[0]):
+        if kind[i] == FLUID:
+            if x[i] >= x_out:
+                kind[i] = OUTFLOW
+                n_out += 1
+            elif x[i] >= x0:
+                window[m] = i
+                m += 1
+    return n_out, m
+
+
+@njit(cache=True, error_model="numpy")
+def outflow_pass(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: np.ndarray,
+                 kind: np.ndarray, x_out: float, x_end: float, u_out: float, h_out: float,
+                 park_x: float, park_y: float, rho0: float, b: float, g: float) -> None:
+    """Move the outflow buffer at ``u_out`` [m/s], park its particles past ``x_end`` in the
+    pool (INACTIVE at the parking point, at rest, rho0) and reset the hydrostatic density
+    under the outlet surface ``h_out`` [m] of the walls past x_out; arrays of shape (n,),
+    written in place."""
+    for i in range(x.shape[0]):
+        k = kind[i]
+        if k == BOUNDARY and x[i] >= x_out:
+            rho[i] = _hydrostatic(h_out - y[i], rho0, b, g)
+        elif k == OUTFLOW:
+            if x[i] >= x_end:
+                kind[i] = INACTIVE
+                x[i] = park_x
+                y[i] = park_y
+                u[i] = 0.0
+                v[i] = 0.0
+                rho[i] = rho0
+            else:
+                u[i] = u_out
+                v[i] = 0.0
+
+
 class PoolExhaustedError(RuntimeError):
     """The recycling pool ran out of particles for the inflow buffer."""
+
+
+@njit(cache=True, error_model="numpy")
+def outlet_window(x: np.ndarray, y: np.ndarray, u: np.ndarray, rho: np.ndarray,
+                  sel: np.ndarray, x0: float, dx: float, top: np.ndarray, mass: float,
+                  rho0: float, b: float) -> tuple[float, float]:
+    """One pass over the outlet window's particles ``sel`` (indices, shape (k,)): the top
+    particle's y of each column of width dx from x0 into ``top`` (shape (ncol,), -inf where
+    empty; a particle past the last column counts in it), and the sums of V u and of
+    V (u^2 + p / rho) over them (V = mass / rho, p the Tait pressure) [m^3/s, m^4/s^2]."""
+    ncol = top.shape[0]
+    for c in range(ncol):
+        top[c] = -np.inf
+    q = 0.0
+    m = 0.0
+    for k in range(sel.shape[0]):
+        i = sel[k]
+        c = min(int((x[i] - x0) / dx), ncol - 1)
+        if y[i] > top[c]:
+            top[c] = y[i]
+        vol = mass / rho[i]
+        q += vol * u[i]
+        m += vol * (u[i] * u[i] + tait_pressure(rho[i], rho0, b) / rho[i])
+    return q, m
 
 
 @dataclass
@@ -130,6 +233,8 @@ class OpenBoundaries:
     x_rear: float = math.nan  # x of the rear (upstream-most) buffer column [m]
     rows_y: np.ndarray = field(default_factory=lambda: np.zeros(0))
     rows_rho: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    _window: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64),
+                                repr=False)
 
     def __post_init__(self) -> None:
         for name in ("y1", "v1", "dx", "tailwater", "rho0", "c0", "g"):
@@ -184,48 +289,31 @@ class OpenBoundaries:
 
     # -- every step ----------------------------------------------------------------------------
     def after_drift(self, sim: Simulation, dt: float) -> None:
-        """Convert, spawn and park particles after the positions moved by dt [s]."""
+        """Convert, spawn and park particles after the positions moved by dt [s].
+
+        The buffers moved rigidly with their imposed velocities (the drift moved them). The
+        buffer's rows get the hydrostatic density of the inflow back, and so do the wall
+        particles under and above the buffer (bed upstream of the inlet, gate plate): they
+        see particles only leave at the buffer's rear, and by continuity alone their density
+        fell to 0.5 rho0 in 0.2 s (above the stream the depth is < 0: rho0). Likewise under
+        the outflow buffer, where particles only arrive (+10 % in 0.1 s).
+        """
         p = sim.p
-        kind = p.kind
-        # the buffers moved rigidly with their imposed velocities (the drift moved them)
-        buf = kind == INFLOW
-        p.u[buf] = self.v1
-        p.v[buf] = 0.0
+        b = self.c0 * self.c0 * self.rho0 / GAMMA
         self.x_rear += self.v1 * dt
-        enter = buf & (p.x >= self.x_in)
-        self.n_in += int(np.count_nonzero(enter))
-        kind[enter] = FLUID
-        # the buffer's rows get the hydrostatic density of the inflow back, and so do the
-        # wall particles under and above the buffer (bed upstream of the inlet, gate plate):
-        # they see particles only leave at the buffer's rear, and by continuity alone their
-        # density fell to 0.5 rho0 in 0.2 s (above the stream the depth is < 0: rho0)
-        held = (buf & ~enter) | ((kind == BOUNDARY) & (p.x < self.x_in))
-        if held.any():
-            depth = self.bed_in + self.rows * self.dx - p.y[held]
-            p.rho[held] = hydrostatic_density(depth, self.rho0, self.c0, self.g)
+        self.n_in += inflow_pass(p.x, p.y, p.u, p.v, p.rho, p.kind, self.x_in, self.v1,
+                                 self.bed_in + self.rows * self.dx, self.rho0, b, self.g)
         while self.x_rear - self.dx >= self.x_in - (self.columns - 0.5) * self.dx - 1e-9 * self.dx:
             self._spawn_column(sim, self.x_rear - self.dx)
             self.x_rear -= self.dx
-        leave = (kind == FLUID) & (p.x >= self.x_out)
-        self.n_out += int(np.count_nonzero(leave))
-        kind[leave] = OUTFLOW
-        self.u_out = self.outlet_velocity(p.x, p.y, kind, p.u, p.rho)
-        # likewise under the outflow buffer, where particles only arrive (+10 % in 0.1 s)
-        wall = (kind == BOUNDARY) & (p.x >= self.x_out)
-        if wall.any():
-            p.rho[wall] = hydrostatic_density(self.h_out - p.y[wall], self.rho0, self.c0,
-                                              self.g)
-        out = kind == OUTFLOW
-        p.u[out] = self.u_out
-        p.v[out] = 0.0
-        gone = out & (p.x >= self.x_end)
-        if gone.any():
-            kind[gone] = INACTIVE
-            p.x[gone] = self.park[0]
-            p.y[gone] = self.park[1]
-            p.u[gone] = 0.0
-            p.v[gone] = 0.0
-            p.rho[gone] = self.rho0
+        window = getattr(self, "_window", None)  # absent from a checkpoint of older code
+        if window is None or window.shape[0] != p.n:
+            window = self._window = np.empty(p.n, dtype=np.int64)
+        n_out, m = outlet_pass(p.x, p.kind, self.x_out, OUTLET_WINDOW * self.dx, window)
+        self.n_out += n_out
+        self.u_out = self._outlet_velocity(p.x, p.y, p.u, p.rho, window[:m])
+        outflow_pass(p.x, p.y, p.u, p.v, p.rho, p.kind, self.x_out, self.x_end, self.u_out,
+                     self.h_out, self.park[0], self.park[1], self.rho0, b, self.g)
 
     def outlet_velocity(self, x: np.ndarray, y: np.ndarray, kind: np.ndarray, u: np.ndarray,
                         rho: np.ndarray) -> float:
@@ -240,16 +328,26 @@ class OpenBoundaries:
         ``h_momentum`` instead (:meth:`momentum_depth`).
         """
         w = OUTLET_WINDOW * self.dx
-        sel = (kind == FLUID) & (x >= self.x_out - w) & (x < self.x_out)
-        col = np.minimum(((x[sel] - (self.x_out - w)) / self.dx).astype(np.int64),
-                         OUTLET_WINDOW - 1)
-        top = np.full(OUTLET_WINDOW, -np.inf)
-        np.maximum.at(top, col, y[sel])
-        top = top[np.isfinite(top)]
-        self.h_out = float(np.median(top)) + 0.5 * self.dx if top.size else 0.0
+        sel = np.flatnonzero((kind == FLUID) & (x >= self.x_out - w) & (x < self.x_out))
+        return self._outlet_velocity(x, y, u, rho, sel)
+
+    def _outlet_velocity(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, rho: np.ndarray,
+                         sel: np.ndarray) -> float:
+        """:meth:`outlet_velocity` of the window's particles ``sel`` (indices, shape (k,))."""
+        w = OUTLET_WINDOW * self.dx
+        top = np.empty(OUTLET_WINDOW)
+        q, m = outlet_window(x, y, u, rho, sel, self.x_out - w, self.dx, top,
+                             particle_mass(self.dx, self.rho0), self.rho0, self._b())
+        # the median of <= OUTLET_WINDOW columns: sorted floats (np.median costs 0.1 ms here)
+        cols = sorted(float(t) for t in top if t > -math.inf)
+        self.h_out = 0.0
+        if cols:
+            mid = len(cols) // 2
+            med = cols[mid] if len(cols) % 2 else 0.5 * (cols[mid - 1] + cols[mid])
+            self.h_out = med + 0.5 * self.dx
         h = self.h_out
         if self.outlet_depth == "momentum":
-            self.h_momentum = self.momentum_depth(u[sel], rho[sel])
+            self.h_momentum = self._momentum_depth(q / w, m / w, sel.size)
             h = self.h_momentum
         yt = self.tailwater
         # u - 2 sqrt(g h) is the invariant entering through a subcritical outlet: fixed at
@@ -264,20 +362,29 @@ class OpenBoundaries:
         [m/s], densities rho [kg/m^3], shape (k,)); 0 for an empty window.
 
         The window's sums of :func:`sph.jump_diagnostics.column_fluxes`, written out here
-        (that function's input checks cost as much again, every step): ``q = sum V u / w``,
-        ``M = sum V (u^2 + p/rho) / w``, V = m/rho, p by the solver's Tait equation; then
-        :func:`sph.jump_diagnostics.uniform_stream_depth`. A window carrying no more than a
-        critical stream's momentum (a surge passing, or water flowing back) gives the critical
-        depth of its discharge.
+        (:func:`outlet_window`; that function's input checks cost as much again, every
+        step): ``q = sum V u / w``, ``M = sum V (u^2 + p/rho) / w``, V = m/rho, p by the
+        solver's Tait equation; then :func:`sph.jump_diagnostics.uniform_stream_depth`. A
+        window carrying no more than a critical stream's momentum (a surge passing, or water
+        flowing back) gives the critical depth of its discharge.
         """
-        if u.size == 0:
-            return 0.0
-        pres = np.empty(u.size)
-        equation_of_state(rho, pres, self.rho0, self.rho0 * self.c0 * self.c0 / GAMMA)
-        vol = particle_mass(self.dx, self.rho0) / rho
+        n = u.size
+        zeros = np.zeros(n)
+        q, m = outlet_window(zeros, zeros, u, rho, np.arange(n), 0.0, 1.0,
+                             np.empty(OUTLET_WINDOW), particle_mass(self.dx, self.rho0),
+                             self.rho0, self._b())
         width = OUTLET_WINDOW * self.dx
-        q = float(np.sum(vol * u)) / width
-        h = uniform_stream_depth(float(np.sum(vol * (u * u + pres / rho))) / width, q, self.g)
+        return self._momentum_depth(q / width, m / width, n)
+
+    def _b(self) -> float:
+        return self.rho0 * self.c0 * self.c0 / GAMMA
+
+    def _momentum_depth(self, q: float, m: float, n: int) -> float:
+        """The uniform stream's depth of discharge q [m^2/s] and momentum flux m [m^3/s^2]
+        (0 for an empty window, the critical depth where none carries it)."""
+        if n == 0:
+            return 0.0
+        h = uniform_stream_depth(m, q, self.g)
         return h if math.isfinite(h) else (q * q / self.g) ** (1.0 / 3.0)
 
     def _spawn_column(self, sim: Simulation, x: float) -> None:

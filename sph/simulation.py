@@ -305,6 +305,9 @@ class Simulation:
         self.callbacks = list(callbacks or [])
         self.boundaries = list(boundaries or [])
         self.t = 0.0
+        # set by a callback that has the run's answer (sph.stopping): run() returns after
+        # the step in which it was set
+        self.stop_requested = False
         if threads is not None and threads < 1:
             raise HydraulicInputError(f"threads must be >= 1, got {threads}")
         # applied around each run() and restored after it (Numba's setting is process-wide)
@@ -581,7 +584,8 @@ class Simulation:
 
     def run(self, t_end: float, progress: Callable[[float, float, int, float], None]
             | None = None, check_every: int = 10) -> RunStats:
-        """Advance to t_end [s]; callbacks fire on their schedules; returns the run's stats."""
+        """Advance to t_end [s] (or until a callback sets ``stop_requested``); callbacks fire
+        on their schedules; returns the run's stats."""
         if not (math.isfinite(t_end) and t_end > self.t):
             raise HydraulicInputError(f"t_end must be after the current time {self.t} s")
         previous = numba.get_num_threads()
@@ -615,7 +619,7 @@ class Simulation:
         ck = self.checkpointer
         if progress is not None:  # where this run starts (a resumed run: at its checkpoint)
             progress(self.t, t_end, st.n_steps, 0.0)
-        while self.t < t_end - 1e-12:
+        while self.t < t_end - 1e-12 and not getattr(self, "stop_requested", False):
             # land exactly on t_end and on the callbacks' times (outputs at their schedule)
             stop = min([t_end] + [cb.next_t for cb in self.callbacks if cb.next_t > self.t])
             dt_cfl = self._dt()

@@ -71,6 +71,7 @@ _RANGES: dict[tuple[str, str], tuple[float, bool, float | None]] = {
     ("jump", "manning"): (0.0, True, None), ("jump", "length"): (0.0, False, None),
     ("jump", "dx"): (0.0, False, None), ("jump", "cells"): (10.0, True, None),
     ("jump", "courant"): (0.0, False, 1.0), ("jump", "t_max"): (0.0, False, None),
+    ("jump", "t_end"): (0.0, False, None), ("run", "t_end"): (0.0, False, None),
     # the dam break's a, dx, t_end are checked by sph.dambreak.DamBreak, --threads below
     ("dambreak", "snapshot_every"): (0.0, False, None), ("sweep", "workers"): (1.0, True, None),
 }
@@ -133,8 +134,9 @@ def jump_result(args: argparse.Namespace) -> dict[str, Any]:
                                   "model have a flat bed)")
     if args.method == "sph":
         return _jump_sph(args, y1, v1)
-    if args.dx is not None:
-        raise HydraulicInputError("--dx needs --method sph")
+    for name in ("dx", "t_end", "stop"):
+        if getattr(args, name) is not None:
+            raise HydraulicInputError(f"--{name.replace('_', '-')} needs --method sph")
     if args.method == "belanger":
         if args.tailwater is not None or args.manning:
             raise HydraulicInputError(
@@ -192,7 +194,7 @@ def _jump_sph(args: argparse.Namespace, y1: float, v1: float) -> dict[str, Any]:
     if args.dx is not None:
         sph.pop("particles_per_y1", None)
         sph["dx"] = args.dx
-    case = case_from_dict(base, source=f"hjump jump --bed {args.bed}")
+    case = _with_stop(case_from_dict(base, source=f"hjump jump --bed {args.bed}"), args)
     return run_case(case, "sph", progress=SimProgress("sph flume"))
 
 
@@ -240,6 +242,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         if args.scene is None:
             raise HydraulicInputError("run: give a SCENE file (or --resume DIR)")
         case = load_case(args.scene)
+    if args.method == "sph":
+        case = _with_stop(case, args)
+    elif args.t_end is not None or args.stop is not None:
+        raise HydraulicInputError("--t-end and --stop are for --method sph")
     out = args.out if args.out else args.resume
     progress = SimProgress(f"{args.method} {case.scene.name}") if args.method == "sph" else (
         Progress(f"swe1d {case.scene.name}") if args.method == "swe1d" else None)
@@ -251,6 +257,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
             progress.close()
     print(_finite_json(res) if args.json else format_table(res))
     return 0
+
+
+def _with_stop(case: Any, args: argparse.Namespace) -> Any:
+    """The case with the command line's --t-end and --stop in its [numerics.sph] (checked
+    there, as a scene's own)."""
+    from dataclasses import replace
+
+    given = {k: getattr(args, k) for k in ("t_end", "stop") if getattr(args, k) is not None}
+    if not given:
+        return case
+    if getattr(args, "resume", None):
+        raise HydraulicInputError("--t-end and --stop set up a new run; a resumed run keeps "
+                                  "its checkpoint's")
+    return replace(case, sph=replace(case.sph, **given))
 
 
 def _checkpoint_options(args: argparse.Namespace) -> dict[str, float | None]:
@@ -357,21 +377,42 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 class SimProgress(Progress):
-    """Progress of an SPH run: simulated time, steps/s and the ETA."""
+    """Progress of an SPH run: simulated time, steps/s, the ETA (to the cap, for a run that
+    stops when steady) and the run's ``note`` (a steady stop's phase and y2 so far).
 
+    On a terminal one line is redrawn; when stderr is a file or a pipe a full line is
+    written every :attr:`LINE_EVERY` seconds of wall time (a log of a long run shows it
+    going, and a short run writes nothing)."""
+
+    LINE_EVERY = 30.0  # s of wall time between lines when stderr is not a terminal
     first: tuple[float, int] | None = None  # (t [s], step) of the first call
+    note: str = ""  # set by the runner before each call (sph.flume.run_flume)
+
+    def __init__(self, label: str, enabled: bool | None = None) -> None:
+        super().__init__(label, enabled)
+        self.lines = not self.enabled and enabled is None  # not a terminal: log lines
+        self.last_line = 0.0
 
     def __call__(self, t: float, t_end: float, steps: int, wall: float) -> None:  # type: ignore[override]
-        if not self.enabled:
+        if not (self.enabled or self.lines):
             return
         if self.first is None:  # a resumed run starts at its checkpoint's t and step
             self.first = (t, steps)
+        if self.lines and wall - self.last_line < self.LINE_EVERY:
+            return
         t0, n0 = self.first
         rate = (steps - n0) / wall if wall > 0 else 0.0
         eta = wall * (t_end - t) / (t - t0) if t > t0 else math.inf
         eta_s = f"{eta:5.0f} s" if math.isfinite(eta) else "    -"
-        sys.stderr.write(f"\r{self.label}: t = {t:.3f}/{t_end:.3f} s, {steps} steps "
-                         f"({rate:,.0f} steps/s), ETA {eta_s}   ")
+        if self.note:
+            eta_s = f"<= {eta_s}; {self.note}"
+        line = (f"{self.label}: t = {t:.3f}/{t_end:.3f} s, {steps} steps "
+                f"({rate:,.0f} steps/s), ETA {eta_s}")
+        if self.lines:
+            self.last_line = wall
+            sys.stderr.write(f"{line}\n")
+        else:
+            sys.stderr.write(f"\r{line}   ")
         sys.stderr.flush()
 
 
@@ -446,6 +487,15 @@ def _checkpoint_arguments(p: argparse.ArgumentParser, every_default: str) -> Non
                    help="checkpoint every S s of wall time (default 120; 0 = off)")
 
 
+def _stop_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--t-end", type=float, metavar="T",
+                   help="SPH: simulated time [s], the most with --stop steady (default: the "
+                        "scene's, else 100 sqrt(y1/g), 10 s at y1 = 0.1 m)")
+    p.add_argument("--stop", choices=["steady", "fixed"],
+                   help="SPH: end once the jump is steady and y2's mean has converged to 1 %% "
+                        "(steady, the default) or at --t-end (fixed)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``hjump`` (subcommands jump, report)."""
     p = _Parser(prog="hjump", description="Hydraulic jumps: analytic, 1D shallow-water and SPH.")
@@ -465,6 +515,7 @@ def build_parser() -> argparse.ArgumentParser:
     j.add_argument("--cells", type=int, default=400, help="cells of the 1D model")
     j.add_argument("--courant", type=float, default=0.5, help="Courant number of the 1D model")
     j.add_argument("--t-max", type=float, help="largest simulated time [s] (swe1d)")
+    _stop_arguments(j)
     j.add_argument("--profile", action="store_true", help="add the depth profile (swe1d, --json)")
     j.add_argument("--json", action="store_true", help="print one JSON object")
     j.set_defaults(func=_cmd_jump)
@@ -488,6 +539,7 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--method", choices=["belanger", "swe1d", "sph"], default="sph")
     rn.add_argument("--out", help="folder for summary JSON, CSV series, VTU snapshots, fields")
     rn.add_argument("--json", action="store_true", help="print one JSON object")
+    _stop_arguments(rn)
     _checkpoint_arguments(rn, "the scene's t_end / 10")
     rn.set_defaults(func=_cmd_run)
     c = sub.add_parser("compare", help="one scene file with several methods, side by side")

@@ -73,7 +73,8 @@ SETTINGS: dict[str, dict[str, Any]] = {
 ROUNDING_PP = 5.0
 # the claims of the findings table that the suite checks, with the column they are read from
 CLAIMS = {
-    "tailwater": ("tailwater_or_conjugate_depth_change_pct", "required tailwater", "%"),
+    "tailwater": ("tailwater_or_conjugate_depth_change_pct", "tailwater (conjugate depth y2)",
+                  "%"),
     "jump_length": ("jump_length_change_pct", "jump length", "%"),
 }
 VERDICTS = ("agrees", "does not agree", "inconclusive")
@@ -525,8 +526,11 @@ def claim_rows(beds: Mapping[str, Mapping[str, Any]],
             continue
         # the jump length as the end of the mean surface's rise: on a corrugated bed the
         # surface falls on past the jump under the bed's drag and never levels out
-        # (sph.flume.summarise), so the levelling point is not found there
-        for claim, key in (("tailwater", "tailwater"), ("jump_length", "rise_length"),
+        # (sph.flume.summarise), so the levelling point is not found there. The tailwater
+        # claim is read as the conjugate depth y2 just past the jump (the studies' "tailwater
+        # or conjugate depth"): the outlet's tailwater adds the friction loss of the reach
+        # between the jump and the outlet, which depends on the flume's length
+        for claim, key in (("tailwater", "y2"), ("jump_length", "rise_length"),
                            ("EL_over_E1", "EL_over_E1")):
             r0, s0 = sm["summary"].get(key), sm["summary"].get(f"{key}_std")
             ok = "error" not in rec
@@ -700,13 +704,14 @@ def _arr(values: Sequence[Any]) -> np.ndarray:
 
 
 def plot_ratios(result: Mapping[str, Any], path: str | Path) -> Path:
-    """Tailwater and jump length of each corrugated bed relative to the smooth bed [%], with
-    the propagated scatter as error bars and the published ranges shaded."""
+    """Conjugate depth y2 and jump length of each corrugated bed relative to the smooth bed
+    [%], with the propagated scatter as error bars and the published ranges shaded."""
     path = Path(path)
     rows = result["claims"]
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.8), constrained_layout=True)
     for ax, claim, label in zip(axes, ("tailwater", "jump_length", "EL_over_E1"),
-                                ("required tailwater", "jump length", "E_L/E1"), strict=True):
+                                ("tailwater (conjugate depth y2)", "jump length", "E_L/E1"),
+                                strict=True):
         sel = [r for r in rows if r["claim"] == claim]
         lo, hi = (sel[0]["band_lo"], sel[0]["band_hi"]) if sel else (None, None)
         x = np.arange(len(sel))
@@ -908,7 +913,10 @@ def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[
             f"from {p.get('start_tailwater', 1.0):g} of Belanger's y2 on the corrugated beds "
             "and from Belanger's on the smooth bed. Depths from the crest level. The smooth "
             "bed is the SPH default case above where the settings match (column source). The "
-            "tailwater is the one the controller needed to hold the jump; the jump length is "
+            "tailwater is the outlet depth the controller needed to hold the jump, y2 the mean "
+            "depth one y2 before the outlet, the conjugate depth the tailwater claim compares "
+            "(the outlet's tailwater adds the friction loss of the reach past the jump on a "
+            "corrugated bed, whose flume reaches 0.5 L_j + y2 past the toe); the jump length is "
             "the end of the time-averaged surface's rise; eps is the bed's drag over "
             "rho g y1²/2, from the bed force and from the momentum defect M1 - M2.</p>"]
     rows = []

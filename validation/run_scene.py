@@ -125,7 +125,7 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
                         progress=progress, snapshots=snaps, snapshot_every=num.output_every,
                         fields=out_dir is not None,
                         checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
-                        resume=resume)
+                        resume=resume, steady=num.stop == "steady")
     except SimulationError as exc:
         raise solver_error(exc, out_dir) from exc
     out = {**_common(case), "method": "sph", **res.summary}

@@ -23,8 +23,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-pytestmark = pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") != "0",
-                                reason="the compiled code is what is under test")
+# slow: two fresh compilations of the solver in subprocesses (about 3 minutes on 2 cores)
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") != "0",
+                                 reason="the compiled code is what is under test")]
 
 # dam breaks with artificial viscosity and with SPS: between them every term of the pair
 # loop and of the SPS stress; 0.1 s (about 1 000 steps) brought the last-bit difference of

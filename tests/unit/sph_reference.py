@@ -34,3 +34,47 @@ def ref_dwdr(kind: int, r: np.ndarray, h: float) -> np.ndarray:
         fp = np.where(q < 1.0, -3.0 * q + 2.25 * q**2, -0.75 * (2.0 - q) ** 2)
         a = 10.0 / (7.0 * math.pi * h * h)
     return np.where(q < 2.0, a * fp / h, 0.0)
+
+
+def ref_after_drift(ob, sim, dt: float) -> None:
+    """:meth:`sph.open_boundary.OpenBoundaries.after_drift` written with NumPy masks (the
+    module docstring's rules, one mask per rule), for the one-pass kernels' check."""
+    from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW
+
+    def hydrostatic_density(depth: np.ndarray, rho0: float, c0: float, g: float) -> np.ndarray:
+        # element by element with the scalar pow the kernels use: NumPy's array power takes
+        # a SIMD path on AVX-512 machines that differs from it in the last bit (5 % of depths)
+        b = c0 * c0 * rho0 / GAMMA
+        return np.array([rho0 * (1.0 + rho0 * g * max(float(d), 0.0) / b) ** (1.0 / GAMMA)
+                         for d in depth])
+
+    p = sim.p
+    kind = p.kind
+    buf = kind == INFLOW
+    p.u[buf] = ob.v1
+    p.v[buf] = 0.0
+    ob.x_rear += ob.v1 * dt
+    enter = buf & (p.x >= ob.x_in)
+    ob.n_in += int(np.count_nonzero(enter))
+    kind[enter] = FLUID
+    held = (buf & ~enter) | ((kind == BOUNDARY) & (p.x < ob.x_in))
+    top = ob.bed_in + ob.rows * ob.dx
+    p.rho[held] = hydrostatic_density(top - p.y[held], ob.rho0, ob.c0, ob.g)
+    while ob.x_rear - ob.dx >= ob.x_in - (ob.columns - 0.5) * ob.dx - 1e-9 * ob.dx:
+        ob._spawn_column(sim, ob.x_rear - ob.dx)
+        ob.x_rear -= ob.dx
+    leave = (kind == FLUID) & (p.x >= ob.x_out)
+    ob.n_out += int(np.count_nonzero(leave))
+    kind[leave] = OUTFLOW
+    ob.u_out = ob.outlet_velocity(p.x, p.y, kind, p.u, p.rho)
+    wall = (kind == BOUNDARY) & (p.x >= ob.x_out)
+    p.rho[wall] = hydrostatic_density(ob.h_out - p.y[wall], ob.rho0, ob.c0, ob.g)
+    out = kind == OUTFLOW
+    p.u[out] = ob.u_out
+    p.v[out] = 0.0
+    gone = out & (p.x >= ob.x_end)
+    kind[gone] = INACTIVE
+    p.x[gone], p.y[gone] = ob.park
+    p.u[gone] = 0.0
+    p.v[gone] = 0.0
+    p.rho[gone] = ob.rho0

@@ -119,3 +119,27 @@ def test_no_command_gives_one_line_with_the_right_help_hint(capsys):
     err = capsys.readouterr().err
     assert err.startswith("hjump: error:") and "(see 'hjump -h')" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_sph_progress_writes_lines_to_a_log_file(monkeypatch):
+    """stderr not a terminal (a log file): a full line every LINE_EVERY s of wall time, with
+    the steady stop's note; a run shorter than that writes nothing."""
+    import io
+
+    from validation.cli import SimProgress
+
+    log = io.StringIO()  # isatty() is False
+    monkeypatch.setattr("sys.stderr", log)
+    p = SimProgress("sph flume")
+    every = SimProgress.LINE_EVERY
+    p(0.0, 10.0, 0, 0.0)
+    p(0.5, 10.0, 100, 0.5 * every)
+    assert log.getvalue() == ""
+    p.note = "averaging since 2.44 s: y2 = 0.5031 m +- 0.16 %"
+    p(2.0, 10.0, 400, 1.1 * every)
+    p(2.1, 10.0, 420, 1.5 * every)  # within LINE_EVERY of the last line: nothing
+    p(4.0, 10.0, 800, 2.2 * every)
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 2 and "\r" not in log.getvalue()
+    assert lines[0].startswith("sph flume: t = 2.000/10.000 s, 400 steps")
+    assert lines[0].endswith("y2 = 0.5031 m +- 0.16 %") and "ETA <=" in lines[0]

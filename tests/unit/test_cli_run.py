@@ -90,3 +90,36 @@ def test_jump_sph_refuses_swe1d_options(capsys):
     assert "--manning is for --method swe1d" in capsys.readouterr().err
     assert main(["jump", "--y1", "0.1", "--froude", "4", "--bed", "triangular"]) == 2
     assert "needs --method sph" in capsys.readouterr().err
+
+
+def test_run_sph_stops_at_a_fixed_time_or_says_why_it_stopped(capsys, tmp_path):
+    from sph.stopping import FIXED, NOT_SETTLED
+
+    scene = str(_tiny_scene(tmp_path))
+    res = _json(capsys, ["run", scene, "--stop", "fixed", "--t-end", "0.1", "--json"])
+    assert res["stop_reason"] == FIXED and res["t_end"] == pytest.approx(0.1)
+    assert res["average_window_s"] == pytest.approx(0.06)
+    # the default stops when steady; 0.12 s cannot settle (the tailgate has not started), so
+    # it averages the scene's last 0.06 s as a fixed run would, and says so
+    res = _json(capsys, ["run", scene, "--json"])
+    assert res["stop_reason"] == NOT_SETTLED and res["t_end"] == pytest.approx(0.12)
+    assert res["average_window_s"] == pytest.approx(0.06, abs=0.01)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", str(SCENES / "smooth_f4.toml"), "--method", "swe1d", "--t-end", "1"],
+     "--t-end and --stop are for --method sph"),
+    (["jump", "--y1", "0.1", "--froude", "4", "--stop", "fixed"], "--stop needs --method sph"),
+    (["run", str(SCENES / "smooth_f4.toml"), "--t-end", "nan"], "--t-end"),
+    (["run", str(SCENES / "smooth_f4.toml"), "--t-end", "-1"], "--t-end"),
+])
+def test_stop_options_are_checked_in_one_line(capsys, argv, message):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err
+
+
+def test_a_cap_shorter_than_the_scene_average_is_refused(capsys, tmp_path):
+    assert main(["run", str(_tiny_scene(tmp_path)), "--t-end", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert "average = 0.06 s must be <= t_end = 0.05 s" in err

@@ -54,8 +54,8 @@ BASE: dict[str, Any] = {
     "gate": {"position": 0.0, "opening": 0.12},
     "numerics": {
         "sph": {"dx": 0.01, "viscosity": "sps", "boundary": "dynamic", "alpha": 0.02,
-                "cfl": 0.25, "t_end": 30.0, "average": 10.0, "output_every": 0.5,
-                "threads": 4, "eddy_coefficient": 0.08},
+                "cfl": 0.25, "t_end": 30.0, "average": 10.0, "stop": "steady",
+                "output_every": 0.5, "threads": 4, "eddy_coefficient": 0.08},
         "swe1d": {"cells": 500, "courant": 0.6, "manning_n": 0.01},
     },
 }
@@ -184,9 +184,10 @@ def test_corrugations_default_from_the_gate_to_the_channel_end() -> None:
 
 
 def test_key_is_stable() -> None:
-    # A changed value here means every cached sweep result is invalidated: do that on purpose.
+    # A changed value here means every cached sweep result is invalidated: do that on purpose
+    # (last: [numerics.sph] stop, which changes when an SPH run ends)
     assert case_from_dict(BASE).key() == (
-        "e7181f738ceb3ca8a3b87e25de266f0fe8d82af9495f48776f5d880c3086ecd7"
+        "56240af8e37dcf2dabd37c524aa53ca1e205ec82dcd81f8d61fe53da6f4198d0"
     )
     assert re.fullmatch(r"[0-9a-f]{64}", case_from_dict(BASE).key())
 
@@ -213,6 +214,7 @@ SPECIAL: dict[tuple[str, ...], dict[str, Any]] = {
     ("control", "kind"): {"control__kind": "depth", "control__target_toe": DELETE},
     ("numerics", "sph", "viscosity"): {"numerics__sph__viscosity": "artificial"},
     ("numerics", "sph", "boundary"): {"numerics__sph__boundary": "repulsive"},
+    ("numerics", "sph", "stop"): {"numerics__sph__stop": "fixed"},
 }
 
 
@@ -375,6 +377,8 @@ BAD: list[tuple[dict[str, Any], dict[str, Any], str]] = [
      r"dx = 0.2 m exceeds \[inflow\] y1 = 0.1 m"),
     (BASE, {"numerics__sph__viscosity": "les"}, r"viscosity = 'les' is not one of 'artif"),
     (BASE, {"numerics__sph__boundary": "ghost"}, r"boundary = 'ghost' is not one of 'dyna"),
+    (BASE, {"numerics__sph__stop": "never"}, r"stop = 'never' is not one of 'steady', 'fix"),
+    (BASE, {"numerics__sph__stop": True}, r"stop = True is not one of 'steady'"),
     (BASE, {"numerics__sph__alpha": -0.01}, r"\[numerics.sph\] alpha = -0.01 must be >= 0"),
     (BASE, {"numerics__sph__eddy_coefficient": 0.0},
      r"\[numerics.sph\] eddy_coefficient = 0 must be > 0"),

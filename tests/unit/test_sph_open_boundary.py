@@ -232,3 +232,80 @@ def test_outlet_momentum_depth_of_too_little_momentum_is_critical() -> None:
     q = 10 * fl.dx ** 2 * ob.rho0 / rho[0] / w
     assert ob.momentum_depth(u, rho) == pytest.approx((q * q / fl.g) ** (1 / 3), rel=1e-12)
     assert ob.momentum_depth(u[:0], rho[:0]) == 0.0
+
+
+def test_corrugated_flume_reach_is_half_the_smooth_jump_length():
+    """A corrugated bed's outlet sits CORRUGATED_REACH L_j + y2 past the toe, a smooth (or
+    profiled) bed's L_j + y2 past it, and an explicit reach_down wins over both."""
+    from reference.bed import Bed
+    from sph.flume import CORRUGATED_REACH
+
+    smooth = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
+    bed = Bed(shape="triangular", wavelength=0.072, amplitude=0.036, start=0.5, end=5.0)
+    rough = Flume(y1=Y1, v1=V1, dx=Y1 / 4, bed=bed)
+    dx = smooth.dx
+    assert smooth.x_out == pytest.approx(smooth.toe + smooth.jump_len + smooth.y2_belanger,
+                                         abs=dx)
+    assert rough.x_out == pytest.approx(
+        rough.toe + CORRUGATED_REACH * rough.jump_len + rough.y2_belanger, abs=dx)
+    assert rough.x_out < smooth.x_out - 0.4 * smooth.jump_len
+    fixed = Flume(y1=Y1, v1=V1, dx=Y1 / 4, bed=bed, reach_down=1.0)
+    assert fixed.x_out == pytest.approx(fixed.toe + 1.0, abs=dx)
+
+
+def test_one_pass_kernels_match_the_numpy_masks():
+    """after_drift's one-pass kernels against the rules written as NumPy masks
+    (tests/unit/sph_reference.py), bitwise, over a run that converts, spawns and parks."""
+    import copy
+    from dataclasses import replace
+
+    from sph_reference import ref_after_drift
+
+    fl = replace(Flume(y1=Y1, v1=V1, dx=Y1 / 4), tailwater=0.45)
+    runs = []
+    for ref in (False, True):
+        setup = fl.build()
+        outflow0 = int(np.count_nonzero(setup.particles.kind == OUTFLOW))
+        ob = copy.deepcopy(setup.open_boundaries)
+        if ref:
+            ob.after_drift = lambda sim, dt, ob=ob: ref_after_drift(ob, sim, dt)
+        sim = Simulation(setup.particles, setup.scheme, setup.domain, threads=1,
+                         boundaries=[ob])
+        sim.run(0.1)
+        runs.append((sim.p, ob))
+    (p, ob), (q, rb) = runs
+    parked = rb.n_out - (int(np.count_nonzero(q.kind == OUTFLOW)) - outflow0)
+    assert rb.n_in > 0 and rb.n_out > 0 and parked > 0
+    assert (ob.n_in, ob.n_out, ob.u_out, ob.h_out) == (rb.n_in, rb.n_out, rb.u_out, rb.h_out)
+    for name in ("x", "y", "u", "v", "rho", "kind"):
+        assert np.array_equal(getattr(p, name), getattr(q, name)), name
+
+
+def test_outlet_window_kernel_matches_numpy() -> None:
+    """The outlet's one-pass kernel (column tops, sums of V u and V (u^2 + p/rho)) against
+    NumPy's masks, ufunc.at and sums over the same particles, with empty columns."""
+    from sph.open_boundary import outlet_window
+    from sph.physics import equation_of_state
+
+    rng = np.random.default_rng(11)
+    dx, x0, n = 0.02, 3.0, 200
+    x = x0 + rng.uniform(-2 * dx, OUTLET_WINDOW * dx, n)
+    x[(x > x0 + dx) & (x < x0 + 2 * dx)] += dx  # column 1 empty
+    y = rng.uniform(0.0, 0.5, n)
+    u = rng.normal(0.8, 0.3, n)
+    rho = rng.uniform(995.0, 1010.0, n)
+    sel = np.flatnonzero((x >= x0) & (x < x0 + OUTLET_WINDOW * dx))
+    mass, rho0, b = 0.4, 1000.0, 3.0e5
+    top = np.empty(OUTLET_WINDOW)
+    q, m = outlet_window(x, y, u, rho, sel, x0, dx, top, mass, rho0, b)
+    want = np.full(OUTLET_WINDOW, -np.inf)
+    np.maximum.at(want, np.minimum(((x[sel] - x0) / dx).astype(int), OUTLET_WINDOW - 1),
+                  y[sel])
+    np.testing.assert_array_equal(top, want)
+    assert top[1] == -np.inf and np.all(np.isfinite(top[[0, 2, 3]]))
+    p = np.empty(sel.size)
+    equation_of_state(rho[sel], p, rho0, b)
+    vol = mass / rho[sel]
+    # sequential sums against NumPy's pairwise ones: equal to round-off
+    assert q == pytest.approx(float(np.sum(vol * u[sel])), rel=1e-12)
+    assert m == pytest.approx(float(np.sum(vol * (u[sel] ** 2 + p / rho[sel]))), rel=1e-12)

@@ -375,8 +375,12 @@ def test_per_particle_viscosity_matches_reference(name: str, wall_visc: float) -
                                wall_visc=wall_visc, nu_p=np.full(x.size, 2e-2))
     same = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, alpha=0.0,
                             wall_visc=wall_visc, nu0=2e-2)
+    # the two are separate compilations of the pair loop: under "reassoc" a compiled and a
+    # cached one round differently in the last bit (sph.kernel; findings
+    # 2026-12-21-sph-compile-reproducibility), so equal to a few ulp, not bitwise
     for k in OUTPUTS:
-        np.testing.assert_array_equal(uniform[k], same[k])
+        np.testing.assert_allclose(uniform[k], same[k], rtol=1e-13,
+                                   atol=1e-13 * float(np.max(np.abs(same[k]))))
 
 
 @pytest.mark.parametrize("wall_delta", [0.0, 0.3])
