@@ -242,6 +242,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         if args.scene is None:
             raise HydraulicInputError("run: give a SCENE file (or --resume DIR)")
         case = load_case(args.scene)
+    if args.method is None:
+        args.method = _default_method(case, args)
     if args.method == "sph":
         case = _with_stop(case, args)
     elif args.t_end is not None or args.stop is not None:
@@ -257,6 +259,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
             progress.close()
     print(_finite_json(res) if args.json else format_table(res))
     return 0
+
+
+def _default_method(case: Any, args: argparse.Namespace) -> str:
+    """``hjump run`` without --method: SPH where an SPH-only option asks for it (--resume,
+    --t-end, --stop, --checkpoint-*), else the cheapest method that represents the scene:
+    the 1D model (a flat bed, an inflow and a fixed tailwater depth or Belanger's), else SPH;
+    a choice made from the scene is said on stderr, with its reason."""
+    if any(getattr(args, k, None) is not None for k in (
+            "resume", "t_end", "stop", "checkpoint_every", "checkpoint_wall")):
+        return "sph"
+    try:
+        case.jump_scene()
+    except HydraulicInputError as exc:
+        method, why = "sph", f"the 1D model cannot represent the scene: {exc}"
+    else:
+        method, why = "swe1d", "the cheapest method that represents the scene; --method sph " \
+            "runs the 2D flume"
+    print(f"hjump run: --method {method} ({why})", file=sys.stderr)
+    return method
 
 
 def _with_stop(case: Any, args: argparse.Namespace) -> Any:
@@ -293,7 +314,7 @@ def _resumed_case(args: argparse.Namespace) -> tuple[Any, str]:
     from reference.scene import load_case
     from sph.checkpoint import CHECKPOINT_FILE, load_checkpoint
 
-    if args.method != "sph":
+    if args.method not in (None, "sph"):
         raise HydraulicInputError(f"--resume continues an SPH run; --method is {args.method}")
     got = load_checkpoint(args.resume, ("flume", "reservoir"))
     case = got.extra.get("case")
@@ -536,7 +557,10 @@ def build_parser() -> argparse.ArgumentParser:
     rn = sub.add_parser("run", help="one scene file (TOML) with one method")
     rn.add_argument("scene", nargs="?",
                     help="scene file, e.g. data/scenes/smooth_f4.toml (optional with --resume)")
-    rn.add_argument("--method", choices=["belanger", "swe1d", "sph"], default="sph")
+    rn.add_argument("--method", choices=["belanger", "swe1d", "sph"], default=None,
+                    help="default: sph with --resume, --t-end, --stop or --checkpoint-*; "
+                    "else swe1d where the 1D model represents the scene (flat bed, fixed or "
+                    "Belanger tailwater), else sph; stderr says which")
     rn.add_argument("--out", help="folder for summary JSON, CSV series, VTU snapshots, fields")
     rn.add_argument("--json", action="store_true", help="print one JSON object")
     _stop_arguments(rn)

@@ -103,3 +103,56 @@ def plot_flume(path: str | Path, profile: Mapping[str, Any], series: Mapping[str
     atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_profile_1d(path: str | Path, profile: Mapping[str, Any], summary: Mapping[str, Any],
+                    title: str | None = None) -> Path:
+    """The 1D model's steady profile: water surface over the bed, and the Froude number.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG to write.
+    profile : mapping
+        ``x`` [m], ``z`` (bed level [m]), ``h`` (depth [m]), ``q`` (unit discharge
+        [m^2/s]) at the cell centres; each shape (m,).
+    summary : mapping
+        ``y1``, ``y2``, ``y2_belanger``, ``x_toe`` [m] and ``g`` [m/s^2] where known; missing
+        or ``None`` entries are not drawn.
+    title : str, optional
+        Title over the top panel.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    path = Path(path)
+    x, z, h, q = (as_array(profile[k]) for k in ("x", "z", "h", "q"))
+    g = float(summary.get("g") or 9.81)
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    low = float(np.nanmin(z)) - 0.02 if z.size else -0.02
+    ax.fill_between(x, z, low, color="0.6", lw=0, label="bed")
+    ax.plot(x, z + h, "b-", lw=1.2, label="1D surface (steady)")
+    for key, style, name in (("y1", ":", "y1"), ("y2_belanger", "--", "Belanger y2"),
+                             ("y2", "-.", "1D y2")):
+        if summary.get(key) is not None:
+            ax.axhline(float(summary[key]), color="k", ls=style, lw=0.8,
+                       label=f"{name} = {float(summary[key]):.4f} m")
+    if summary.get("x_toe") is not None:
+        ax.axvline(float(summary["x_toe"]), color="r", lw=0.8,
+                   label=f"jump {float(summary['x_toe']):.2f} m")
+    ax.set_ylabel("level [m]")
+    ax.legend(fontsize=7, loc="center right")
+    if title:
+        ax.set_title(title, fontsize=10)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        froude = np.abs(q) / np.sqrt(g * h ** 3)
+    bx.plot(x, froude, "g-", lw=1, label="Froude number")
+    bx.axhline(1.0, color="k", ls="--", lw=0.8, label="critical")
+    bx.set_xlabel("x [m]")
+    bx.set_ylabel("F")
+    bx.legend(fontsize=7, loc="upper right")
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path

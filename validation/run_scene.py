@@ -1,7 +1,8 @@
 """``hjump run SCENE.toml``: one scene, one method, the measured jump and its files.
 
 Methods: ``belanger`` (analytic, smooth bed), ``swe1d`` (the 1D model; smooth bed, depth or
-tailgate control) and ``sph`` (the flume of :mod:`sph.flume`; a ``[reservoir]`` scene runs
+tailgate control; with ``out`` its steady profile as ``profile.csv`` and ``profile.png``) and
+``sph`` (the flume of :mod:`sph.flume`; a ``[reservoir]`` scene runs
 the reservoir release of :mod:`sph.reservoir` instead). Every answer carries its wall
 time and, for SPH, each measured quantity its ``_std`` (fluctuation over the averaging
 window). With ``out`` the run writes ``summary.json``; SPH also writes ``series.csv`` (time
@@ -58,8 +59,10 @@ def run_belanger(case: Case) -> dict[str, Any]:
             "wall_time_s": time.perf_counter() - t0}
 
 
-def run_swe1d(case: Case, progress: Callable[..., None] | None = None) -> dict[str, Any]:
-    """The 1D model's steady jump of the scene (smooth bed; depth or tailgate control)."""
+def run_swe1d(case: Case, progress: Callable[..., None] | None = None,
+              out_dir: str | Path | None = None) -> dict[str, Any]:
+    """The 1D model's steady jump of the scene (smooth bed; depth or tailgate control); with
+    `out_dir`, its profile as ``profile.csv`` and ``profile.png`` there."""
     from reference.swe1d.jump import solve_jump_swe1d
     from reference.swe1d.solver import Numerics
 
@@ -69,7 +72,30 @@ def run_swe1d(case: Case, progress: Callable[..., None] | None = None) -> dict[s
     out = {**_common(case), **sol.to_dict()}
     out["efficiency"] = 1.0 - sol.EL_over_E1
     out["wall_time_s"] = time.perf_counter() - t0
+    if out_dir is not None:
+        _write_swe1d_files(Path(out_dir), sol.profile, {**out, "g": case.scene.fluid.g})
     return out
+
+
+def _write_swe1d_files(out: Path, profile: dict[str, list[float]],
+                       summary: dict[str, Any]) -> None:
+    """``profile.csv`` (x, bed, depth, surface, discharge, velocity, Froude number at the
+    cell centres) and ``profile.png`` of a steady 1D run."""
+    from validation.plots import plot_profile_1d
+
+    out.mkdir(parents=True, exist_ok=True)
+    x, z, h, q = (np.asarray(profile[k], dtype=float) for k in ("x", "z", "h", "q"))
+    g = float(summary["g"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(h > 0.0, q / h, 0.0)
+        froude = np.where(h > 0.0, np.abs(u) / np.sqrt(g * h), 0.0)
+    with atomic_open(out / "profile.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x_m", "bed_m", "depth_m", "surface_m", "q_m2_s", "u_m_s", "froude"])
+        for row in zip(x, z, h, z + h, q, u, froude, strict=True):
+            w.writerow([f"{v:.9g}" for v in row])
+    plot_profile_1d(out / "profile.png", profile, summary,
+                    title=f"{summary.get('scene', '')}: 1D model, {x.size} cells")
 
 
 def _checkpointer(case: Case, kind: str, out_dir: str | Path | None,
@@ -212,7 +238,7 @@ def run_case(case: Case, method: str, out_dir: str | Path | None = None,
             raise HydraulicInputError(f"scene {case.scene.name!r}: Belanger needs an [inflow]")
         res = run_belanger(case)
     elif method == "swe1d":
-        res = run_swe1d(case, progress)
+        res = run_swe1d(case, progress, out_dir)
     else:
         res = run_sph(case, out_dir, progress, checkpoint, resume)
     res = _clean(res)

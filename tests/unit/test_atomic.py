@@ -229,9 +229,10 @@ def test_run_writes_the_manifest(tmp_path, capsys, method):
     assert m["machine"]["cpu_count"] >= 1 and m["machine"]["platform"]
     t0, t1 = (datetime.datetime.fromisoformat(m[k]) for k in ("started_utc", "finished_utc"))
     assert t0.utcoffset() == datetime.timedelta(0) and t0 <= t1
-    assert m["files"] == {f"summary_{method}.json":
-                          (out / f"summary_{method}.json").stat().st_size}
-    assert _listing(out) == ["manifest.json", f"summary_{method}.json"]
+    written = [f"summary_{method}.json"] + (["profile.csv", "profile.png"]
+                                            if method == "swe1d" else [])
+    assert m["files"] == {name: (out / name).stat().st_size for name in written}
+    assert _listing(out) == sorted(["manifest.json", *written])
 
 
 def test_compare_writes_the_manifest_also_when_every_method_fails(tmp_path, capsys):

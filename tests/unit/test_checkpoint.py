@@ -237,7 +237,7 @@ def test_run_scene_resume_checks_the_scene(tmp_path, capsys):
     case); another scene against that checkpoint is refused."""
     scene = _tiny_scene(tmp_path)
     out = tmp_path / "run"
-    assert main(["run", str(scene), "--out", str(out), "--json"]) == 0
+    assert main(["run", str(scene), "--method", "sph", "--out", str(out), "--json"]) == 0
     first = json.loads(capsys.readouterr().out)
     assert load_checkpoint(out, "flume").header["finished"]
     assert main(["run", "--resume", str(out), "--json"]) == 0  # finished: measured again
@@ -262,7 +262,7 @@ def test_failed_run_saves_its_last_state(tmp_path, capsys):
                                      1)
     scene.write_text(text)
     out = tmp_path / "run"
-    assert main(["run", str(scene), "--out", str(out)]) == 2
+    assert main(["run", str(scene), "--method", "sph", "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("hjump: error: sph:")
     path = out / "failed_state.vtu"

@@ -101,7 +101,7 @@ def test_run_sph_stops_at_a_fixed_time_or_says_why_it_stopped(capsys, tmp_path):
     assert res["average_window_s"] == pytest.approx(0.06)
     # the default stops when steady; 0.12 s cannot settle (the tailgate has not started), so
     # it averages the scene's last 0.06 s as a fixed run would, and says so
-    res = _json(capsys, ["run", scene, "--json"])
+    res = _json(capsys, ["run", scene, "--method", "sph", "--json"])
     assert res["stop_reason"] == NOT_SETTLED and res["t_end"] == pytest.approx(0.12)
     assert res["average_window_s"] == pytest.approx(0.06, abs=0.01)
 
@@ -123,3 +123,54 @@ def test_a_cap_shorter_than_the_scene_average_is_refused(capsys, tmp_path):
     assert main(["run", str(_tiny_scene(tmp_path)), "--t-end", "0.05"]) == 2
     err = capsys.readouterr().err
     assert "average = 0.06 s must be <= t_end = 0.05 s" in err
+
+
+def test_run_without_method_takes_the_cheapest_that_represents_the_scene(capsys,
+                                                                          monkeypatch):
+    """No --method: the 1D model for a flat-bed scene, SPH where the 1D model refuses the scene
+    (a corrugated bed) or where an SPH-only option is given; stderr says which, and why."""
+    assert main(["run", str(SCENES / "smooth_f4.toml"), "--json"]) == 0
+    got = capsys.readouterr()
+    assert json.loads(got.out)["method"] == "swe1d"
+    assert got.err.startswith("hjump run: --method swe1d (the cheapest")
+    # a corrugated bed: the method the run gets (the run itself replaced: minutes of SPH)
+    import validation.run_scene as rs
+
+    monkeypatch.setattr(rs, "run_case", lambda case, method, **kw: {"method": method})
+    assert main(["run", str(SCENES / "triangular_f4.toml"), "--json"]) == 0
+    got = capsys.readouterr()
+    assert json.loads(got.out) == {"method": "sph"}
+    assert got.err.startswith("hjump run: --method sph (the 1D model cannot represent the "
+                              "scene: ") and "flat bed" in got.err
+    # an SPH-only option picks SPH without a word: the one line is the option's own error
+    assert main(["run", str(SCENES / "smooth_f4.toml"), "--t-end", "-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--t-end" in err
+
+
+def test_run_swe1d_writes_its_profile(tmp_path, capsys):
+    """``--method swe1d --out D``: profile.csv (one row a cell) and profile.png beside the
+    summary; the profile is supercritical upstream of the jump and subcritical past it, and
+    ten cells or more from the jump its discharge is the inflow's (measured 2e-7 there; the
+    captured shock's own cells deviate by up to 40 %, docs/swe1d.md)."""
+    out = tmp_path / "d"
+    res = _json(capsys, ["run", str(SCENES / "smooth_f4.toml"), "--method", "swe1d", "--out",
+                         str(out), "--json"])
+    with open(out / "profile.csv", newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == res["cells"]
+    x = [float(r["x_m"]) for r in rows]
+    assert all(b > a for a, b in zip(x[:-1], x[1:], strict=True))
+    dx = x[1] - x[0]
+    for r in rows:
+        h, q = float(r["depth_m"]), float(r["q_m2_s"])
+        assert float(r["surface_m"]) == pytest.approx(float(r["bed_m"]) + h)
+        assert float(r["u_m_s"]) == pytest.approx(q / h)
+        assert float(r["froude"]) == pytest.approx(abs(q / h) / math.sqrt(9.81 * h), rel=1e-6)
+        if abs(float(r["x_m"]) - res["x_toe"]) > 10 * dx:
+            assert q == pytest.approx(res["q"], rel=1e-5)
+    up = [float(r["froude"]) for r in rows if float(r["x_m"]) < res["x_toe"] - 0.1]
+    down = [float(r["froude"]) for r in rows if float(r["x_m"]) > res["x_toe"] + 0.1]
+    assert up and down and min(up) > 1.0 and max(down) < 1.0
+    assert (out / "profile.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((out / "summary_swe1d.json").read_text())["y2"] == res["y2"]
