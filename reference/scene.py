@@ -202,7 +202,8 @@ class Inflow:
 class Reservoir:
     """Still water behind a closed gate at x = 0, filling ``-length <= x <= 0`` (``[reservoir]``).
 
-    The basin downstream of the gate starts dry; the run opens the gate at t = 0.
+    The basin downstream of the gate starts dry, or holds still water ``basin_depth`` deep (at
+    most the weir's height: the level the weir holds); the run opens the gate at t = 0.
 
     Attributes
     ----------
@@ -210,14 +211,18 @@ class Reservoir:
         Reservoir length upstream of the gate [m], > 0.
     depth : float
         Still-water depth [m], > 0 (above the gate opening).
+    basin_depth : float
+        Still water in the basin at t = 0 [m], >= 0 (0: dry).
     """
 
     length: float
     depth: float
+    basin_depth: float = 0.0
 
     def __post_init__(self) -> None:
         _real_fields(self, "[reservoir]", (("length", "m", {"gt": 0.0}),
-                                           ("depth", "m", {"gt": 0.0})))
+                                           ("depth", "m", {"gt": 0.0}),
+                                           ("basin_depth", "m", {"ge": 0.0})))
 
 
 @dataclass(frozen=True)
@@ -521,6 +526,13 @@ class Scene:
                         f"{_g(self.reservoir.depth)} m: the tailwater would drown the gate "
                         "and no water would flow"
                     )
+            hb = self.reservoir.basin_depth
+            if hb > 0.0 and (c.kind != "weir" or c.height is None or hb > c.height):
+                raise HydraulicInputError(
+                    f"[reservoir] basin_depth = {_g(hb)} m needs a [control] weir at least as "
+                    f"high (kind = {c.kind!r}, height = {c.height}): the weir holds the basin's "
+                    "still water"
+                )
             return
         if gate is None or self.inflow is None:
             return  # an open inflow section: a submerged jump there is accepted
@@ -659,6 +671,8 @@ class Scene:
             out["inflow"] = {"y1": self.inflow.y1, "v1": self.inflow.v1}
         if self.reservoir is not None:
             out["reservoir"] = {"length": self.reservoir.length, "depth": self.reservoir.depth}
+            if self.reservoir.basin_depth > 0.0:  # a dry basin's key stays what it was
+                out["reservoir"]["basin_depth"] = self.reservoir.basin_depth
         if self.gate is not None:
             out["gate"] = {"position": self.gate.position, "opening": self.gate.opening}
         return out
@@ -920,7 +934,7 @@ _KEYS: dict[str, tuple[str, ...]] = {
          "numerics"),
     "channel": ("length", "length_over_y1", "bed_level"),
     "inflow": ("y1", "v1", "F1", "q"),
-    "reservoir": ("length", "depth"),
+    "reservoir": ("length", "depth", "basin_depth"),
     "bed": ("shape", "wavelength", "s_over_tc", "amplitude", "tc_over_y1", "side_angle_deg",
             "start", "end", "file", "points", "curved", "offset", "group"),
     "gate": ("position", "opening"),
@@ -1069,7 +1083,8 @@ def _build(d: dict[str, Any], base_dir: Path) -> Case:
     reservoir = None
     if "reservoir" in top:
         rs = top.sub("reservoir")
-        reservoir = Reservoir(length=rs.real("length", "m"), depth=rs.real("depth", "m"))
+        reservoir = Reservoir(length=rs.real("length", "m"), depth=rs.real("depth", "m"),
+                              basin_depth=rs.real("basin_depth", "m", 0.0, ge=0.0))
     y1 = inflow.y1 if inflow is not None else None
 
     ch = top.sub("channel") if "channel" in top else None

@@ -7,7 +7,8 @@ Garrote (2010, J. Hydraul. Res. 48 Extra Issue, 142-158)::
     x = -L_r .. 0            reservoir: still water of depth H0 at rest, hydrostatic density
     x = 0 .. 3 dx            the gate: a plate of dynamic boundary particles from the opening a
                              up to above the water (the gate is open from t = 0)
-    x = 0 .. L_b             the basin, dry at t = 0, bed at y = 0
+    x = 0 .. L_b             the basin, bed at y = 0: dry at t = 0, or still water of depth
+                             h_b <= P (``basin_depth``) held by the weir
     x = L_b .. L_b + 3 dx    a weir plate of height P (sharp-crested: 3 dx thick)
     x > L_b + dx             water that has passed the weir's crest edge: removed (kind
                              INACTIVE, parked outside the grid) and counted
@@ -116,6 +117,10 @@ class ReservoirRelease:
         Basin from the gate (x = 0) to the weir's upstream face [m].
     weir_height : float
         Weir crest height P above the bed [m].
+    basin_depth : float
+        Still water in the basin at t = 0 [m], 0 (dry, the default) to P: the level the weir
+        holds once the basin has filled. Not given by the paper; with a dry basin no jump can
+        form (docs/flume.md, "The reservoir release").
     dx : float
         Particle spacing [m]; every length above must be a whole number of spacings (the
         lattice then fills the reservoir and meets the walls exactly), the opening at least
@@ -159,6 +164,7 @@ class ReservoirRelease:
     opening: float = 1.0
     basin_length: float = 115.0
     weir_height: float = 1.0
+    basin_depth: float = 0.0
     dx: float = 0.2
     t_end: float = 20.0
     output_every: float = 0.5
@@ -182,7 +188,8 @@ class ReservoirRelease:
                      "dx", "t_end", "output_every", "cfl", "c0_factor", "max_density_error",
                      "nu", "rho0", "g"):
             _positive(name, getattr(self, name))
-        for name in ("alpha", "delta", "eps_xsph", "wall_viscosity", "wall_delta"):
+        for name in ("alpha", "delta", "eps_xsph", "wall_viscosity", "wall_delta",
+                     "basin_depth"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val >= 0):
                 raise HydraulicInputError(f"reservoir release: {name} = {val!r} must be >= 0")
@@ -194,7 +201,8 @@ class ReservoirRelease:
             raise HydraulicInputError(
                 f"reservoir release: gate opening {self.opening} m must be below the still-water "
                 f"depth {self.depth} m, or the gate holds no water back")
-        for name in ("reservoir_length", "depth", "opening", "basin_length", "weir_height"):
+        for name in ("reservoir_length", "depth", "opening", "basin_length", "weir_height",
+                     "basin_depth"):
             n = getattr(self, name) / self.dx
             if abs(n - round(n)) > 1e-6 * max(1.0, n):
                 raise HydraulicInputError(
@@ -209,6 +217,10 @@ class ReservoirRelease:
             raise HydraulicInputError(
                 f"reservoir release: weir height {self.weir_height} m must be below the "
                 f"still-water depth {self.depth} m, or no water can pass it")
+        if self.basin_depth > self.weir_height:
+            raise HydraulicInputError(
+                f"reservoir release: basin depth {self.basin_depth} m must not exceed the weir "
+                f"height {self.weir_height} m: still water above the crest would spill at t = 0")
         if self.output_every > self.t_end:
             raise HydraulicInputError(
                 f"reservoir release: output_every = {self.output_every} s exceeds t_end = "
@@ -254,6 +266,14 @@ class ReservoirRelease:
         """Fluid particles of the lattice reservoir."""
         return round(self.reservoir_length / self.dx) * round(self.depth / self.dx)
 
+    @property
+    def n_basin(self) -> int:
+        """Fluid particles of the basin's still water: the lattice from the gate's upstream face
+        to the weir, less the rows of the gate plate above the opening."""
+        cols, rows = round(self.basin_length / self.dx), round(self.basin_depth / self.dx)
+        under_gate = min(rows, round(self.opening / self.dx))
+        return cols * rows - WALL_LAYERS * (rows - under_gate)
+
     def scheme(self) -> Scheme:
         """The WCSPH scheme of this scene."""
         sps = self.viscosity == "sps"
@@ -282,7 +302,7 @@ class ReservoirRelease:
         outline = top + self.reservoir_length + self.basin_length + self.weir_height
         corners = 2 * WALL_LAYERS * WALL_LAYERS  # the two wedge fills behind the bed's ends
         line = WALL_LAYERS * (outline + (top - self.opening)) / dx + corners
-        return ParticleEstimate(area=float(self.n_fluid), line=line, dx=dx)
+        return ParticleEstimate(area=float(self.n_fluid + self.n_basin), line=line, dx=dx)
 
     def check_resources(self, what: str = "SPH reservoir release") -> None:
         """Refuse (HydraulicInputError) a release whose particles would not fit in memory."""
@@ -302,9 +322,15 @@ class ReservoirRelease:
         s = self.scheme()
         dx, top, lr = self.dx, self.wall_top, self.reservoir_length
         water = fluid_block(-lr, 0.0, lr, self.depth, dx, s.rho0, s.c0, self.g)
+        if self.basin_depth > 0.0:
+            basin = fluid_block(0.0, 0.0, self.basin_length, self.basin_depth, dx, s.rho0, s.c0,
+                                self.g)
+            # not inside the gate plate (0 < x < 3 dx above the opening)
+            water = Particles.concat(water, basin.subset(
+                ~((basin.x < self.plate) & (basin.y > self.opening))))
 
         def still(x: np.ndarray) -> np.ndarray:  # surface over the walls at t = 0
-            return np.where(x < 0.0, self.depth, 0.0)
+            return np.where(x < 0.0, self.depth, self.basin_depth)
 
         # back wall, bed, weir face: fluid on the left of (-L, top) -> (-L, 0) -> (L_b, 0) ->
         # (L_b, P), i.e. inside; the layers lie behind the faces (x < -L, y < 0, x > L_b)
@@ -842,7 +868,8 @@ def reservoir_from_case(case: Case, **overrides: Any) -> ReservoirRelease:
     kw: dict[str, Any] = dict(
         reservoir_length=sc.reservoir.length, depth=sc.reservoir.depth,
         opening=sc.gate.opening, basin_length=sc.channel.length,
-        weir_height=sc.control.height, dx=case.dx, viscosity=num.viscosity,
+        weir_height=sc.control.height, basin_depth=sc.reservoir.basin_depth, dx=case.dx,
+        viscosity=num.viscosity,
         alpha=num.alpha, cfl=num.cfl, nu=sc.fluid.nu, rho0=sc.fluid.rho, g=sc.fluid.g)
     if num.t_end is not None:
         kw["t_end"] = num.t_end

@@ -409,14 +409,24 @@ def apply_friction(h: np.ndarray, q: np.ndarray, manning: np.ndarray, g: float,
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def max_change(a: np.ndarray, b: np.ndarray) -> float:
-    """max |a_i - b_i| over interior cells."""
+def steady_residual(h: np.ndarray, q: np.ndarray, h_old: np.ndarray, q_old: np.ndarray,
+                    span: float, h_floor: float, g: float) -> float:
+    """Largest change rate of a cell relative to its own scales [1/s].
+
+    max over interior cells of ``|h_i - h_old_i| / (span H_i)`` and ``|q_i - q_old_i| /
+    (span Q_i)``, with ``H_i = max(h_old_i, h_floor)`` and ``Q_i = max(|q_old_i|, H_i
+    sqrt(g H_i))`` (a cell's discharge, or its depth's critical discharge where it flows
+    slower): a thin flow beside a deep pool is judged at its own depth. ``span`` [s] is the
+    time between the two states, ``h_floor`` [m] the depth below which a cell counts as dry.
+    """
     m = 0.0
-    for i in range(2, a.shape[0] - 2):
-        d = abs(a[i] - b[i])
-        if d > m:
-            m = d
-    return m
+    for i in range(2, h.shape[0] - 2):
+        hs = max(h_old[i], h_floor)
+        qs = max(abs(q_old[i]), hs * math.sqrt(g * hs))
+        r = max(abs(h[i] - h_old[i]) / hs, abs(q[i] - q_old[i]) / qs)
+        if r > m:
+            m = r
+    return m / span
 
 
 # --- the compiled time loop ------------------------------------------------------------------
@@ -428,7 +438,7 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
             work: np.ndarray, dx: float, g: float, courant: float, tvd: bool,
             t: float, t_stop: float, step0: int, max_steps: int, dt_fixed: float,
             dt_min: float, check_every: int, steady_tol: float, nu_floor: float,
-            h_scale: float, q_scale: float, out: np.ndarray) -> int:
+            h_floor: float, out: np.ndarray) -> int:
     """Advance (h, q) in place until t_stop, a steady state, max_steps steps or a failure.
 
     Parameters
@@ -460,9 +470,10 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
         Steps between steady-state checks (compares step n with n - 2, so the two-step flicker
         of the alternating sweeps at a shock does not count as change).
     steady_tol : float
-        Steady when max|dh|/(dt h_scale) and max|dq|/(dt q_scale) are below this [1/s].
-    h_scale, q_scale : float
-        Scales of h [m] and q [m^2/s] for the steady residual.
+        Steady when every cell's change rate relative to its own depth and discharge
+        (:func:`steady_residual`) is below this [1/s].
+    h_floor : float
+        Depth [m] below which a cell counts as dry in the steady residual.
     out : ndarray, shape (7,)
         Written: t, steps taken in this call, last dt, last residual, bad cell index, max speed,
         Courant number dt max(|u| + c) / dx of the last step taken (of the refused step after
@@ -540,9 +551,7 @@ def advance(h: np.ndarray, q: np.ndarray, z: np.ndarray, manning: np.ndarray,
                 t_old = t
             elif phase == 0 and t > t_old:
                 span = t - t_old
-                rh = max_change(h, h_old) / (span * h_scale)
-                rq = max_change(q, q_old) / (span * q_scale)
-                residual = max(rh, rq)
+                residual = steady_residual(h, q, h_old, q_old, span, h_floor, g)
                 if residual < steady_tol:
                     status = OK_STEADY
                     break

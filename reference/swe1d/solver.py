@@ -25,6 +25,7 @@ from reference.swe1d import kernels as k
 
 GRAVITY = 9.81  # m/s^2
 NGHOST = 2
+DRY_FRACTION = 1.0e-3  # a cell thinner than this times the deepest is dry for the steady check
 
 _KINDS = {
     "transmissive": k.TRANSMISSIVE,
@@ -172,7 +173,8 @@ class Numerics:
         number dt max(|u| + c) / dx at or below 1: :func:`run` checks it every step and stops
         with a :class:`~reference.errors.SolverError` (the scheme is explicit).
     steady_tol : float
-        Steady-state tolerance on max|dU|/(dt U_scale) over two steps [1/s].
+        Steady-state tolerance [1/s] on every cell's change rate over two steps relative to
+        its own depth and discharge (:func:`reference.swe1d.kernels.steady_residual`).
     check_every : int
         Steps between steady-state checks.
     chunk_steps : int
@@ -313,7 +315,8 @@ class RunResult:
     steady : bool
         A steady state was detected (else the run stopped at t_end).
     residual : float
-        Last steady-state residual max|dU|/(dt U_scale) [1/s] (inf if never checked).
+        Last steady-state residual, the largest cell change rate relative to the cell's own
+        scales [1/s] (:func:`reference.swe1d.kernels.steady_residual`; inf if never checked).
     n_steps : int
         Time steps taken.
     wall_time_s : float
@@ -423,9 +426,8 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
     man = _padded(state.manning, lk, rk)
     work = np.zeros((15, h.shape[0]))
     out = np.zeros(7)
-    h_scale = float(np.max(state.h))
-    q_scale = max(float(np.max(np.abs(state.q))), abs(lpar[1]), abs(rpar[1]),
-                  0.01 * h_scale * math.sqrt(g * h_scale))
+    # cells thinner than this fraction of the deepest count as dry in the steady residual
+    h_floor = DRY_FRACTION * float(np.max(state.h))
     check = numerics.check_every if stop_at_steady else 0
     dt_fixed = numerics.dt or 0.0
     t = state.t
@@ -440,7 +442,7 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
         status = k.advance(h, q, z, man, kinds, lpar, rpar, work, grid.dx, g, numerics.courant,
                            _TVD[numerics.tvd], t, t_end, steps, numerics.chunk_steps, dt_fixed,
                            numerics.dt_min, check, numerics.steady_tol, numerics.nu_floor,
-                           h_scale, q_scale, out)
+                           h_floor, out)
         wall += time.perf_counter() - t0
         t = float(out[0])
         steps += int(out[1])

@@ -82,7 +82,34 @@ def test_geometry_gate_weir_and_counts_against_the_lattice():
     assert np.allclose(p.rho[bottom], expect, rtol=1e-12)
 
 
+@pytest.mark.parametrize(("weir", "basin", "removed"), [(0.1, 0.1, 0), (0.3, 0.3, 3 * 2)])
+def test_basin_water_fills_the_lattice_to_the_weir(weir, basin, removed):
+    """Still water in the basin: the lattice from the gate's upstream face (x = 0) to the weir
+    and up to basin_depth, hydrostatic, less the particles a plate of the gate would hold
+    (rows above the 0.2 m opening in its 3 dx); the walls' initial pressure follows it."""
+    r = ReservoirRelease(**(SMALL | {"weir_height": weir, "basin_depth": basin}))
+    s = r.build()
+    p = s.particles
+    dx = r.dx
+    f = (p.kind == FLUID) & (p.x > 0)
+    cols, rows = round(r.basin_length / dx), round(basin / dx)
+    assert np.count_nonzero(f) == cols * rows - removed == r.n_basin
+    assert np.count_nonzero(p.kind == FLUID) == r.n_fluid + r.n_basin
+    assert p.x[f].min() == pytest.approx(dx / 2) and p.x[f].max() == pytest.approx(1.0 - dx / 2)
+    assert p.y[f].max() == pytest.approx(basin - dx / 2)
+    assert not np.any(f & (p.x < WALL_LAYERS * dx) & (p.y > r.opening))
+    expect = 1000.0 * (1 + 1000.0 * 9.81 * (basin - p.y[f]) / s.scheme.b) ** (1 / 7)
+    assert np.allclose(p.rho[f], expect, rtol=1e-12)
+    # the bed under the basin starts at the pressure of the basin's water, not of a dry bed
+    bed = (p.kind == BOUNDARY) & (p.y < 0) & (p.x > 0.1) & (p.x < 0.9)
+    assert np.all(p.rho[bed] > 1000.0 * (1 + 1000.0 * 9.81 * basin / s.scheme.b) ** (1 / 7)
+                  - 1e-9)
+
+
 @pytest.mark.parametrize(("change", "match"), [
+    ({"basin_depth": 0.15}, "must not exceed the weir height"),
+    ({"basin_depth": -0.05}, "basin_depth = -0.05 must be >= 0"),
+    ({"basin_depth": 0.07}, "basin_depth = 0.07 m is not a whole number"),
     ({"opening": 0.6}, "below the still-water depth"),
     ({"opening": 0.05}, "fewer than 2 particles"),
     ({"reservoir_length": 1.53}, "not a whole number of spacings"),
@@ -105,6 +132,13 @@ def test_reservoir_from_case_refuses_what_it_does_not_model():
             "gate": {"opening": 0.2}, "control": {"kind": "weir", "height": 0.1},
             "numerics": {"sph": {"dx": 0.05}}}
     assert reservoir_from_case(case_from_dict(base)).basin_length == 2.0
+    wet = dict(base, reservoir={"length": 2.0, "depth": 1.0, "basin_depth": 0.1})
+    assert reservoir_from_case(case_from_dict(wet)).basin_depth == 0.1
+    assert case_from_dict(wet).key() != case_from_dict(base).key()
+    for bad, match in (({"basin_depth": 0.15}, "needs a \\[control\\] weir at least as high"),
+                       ({"basin_depth": -1.0}, "basin_depth")):
+        with pytest.raises(HydraulicInputError, match=match):
+            case_from_dict(dict(base, reservoir={"length": 2.0, "depth": 1.0, **bad}))
     depth = dict(base, control={"kind": "depth", "depth": 0.3})
     with pytest.raises(HydraulicInputError, match="kind = 'depth' is not modelled"):
         reservoir_from_case(case_from_dict(depth))

@@ -400,7 +400,7 @@ def test_roe_waves_reconstruct_jump(seed: int) -> None:
     assert_roundoff(a1 * l1 + a2 * l2, np.diff(q), scale)
 
 
-# --- friction, max_speed, max_change -----------------------------------------------------------
+# --- friction, max_speed, steady_residual --------------------------------------------------------
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -465,15 +465,32 @@ def test_max_speed_just_wet_is_healthy() -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_max_change(seed: int) -> None:
+def test_steady_residual_against_numpy(seed: int) -> None:
     rng = np.random.default_rng([11, seed])
     n = int(rng.integers(12, 41))
-    a = rng.uniform(-2.0, 2.0, n)
-    b = rng.uniform(-2.0, 2.0, n)
-    b[[0, 1, -2, -1]] = a[[0, 1, -2, -1]] + 100.0  # ghosts differ most; they must be ignored
-    # one subtraction and abs, the same in both: exact
-    assert k.max_change(a, b) == np.max(np.abs(a[2:-2] - b[2:-2]))
-    assert k.max_change(a, a) == 0.0
+    h_old = rng.uniform(0.0, 2.0, n)
+    h_old[3] = 0.0  # a dry cell: judged at the floor
+    q_old = rng.uniform(-2.0, 2.0, n)
+    h = h_old + rng.normal(0.0, 1e-3, n)
+    q = q_old + rng.normal(0.0, 1e-3, n)
+    h[[0, 1, -2, -1]] += 100.0  # ghosts differ most; they must be ignored
+    span, floor = 0.37, 1e-3
+    hs = np.maximum(h_old, floor)
+    qs = np.maximum(np.abs(q_old), hs * np.sqrt(G * hs))
+    ref = np.max(np.maximum(np.abs(h - h_old) / hs, np.abs(q - q_old) / qs)[2:-2]) / span
+    assert k.steady_residual(h, q, h_old, q_old, span, floor, G) == pytest.approx(ref,
+                                                                                   rel=1e-12)
+    assert k.steady_residual(h, q, h, q, span, floor, G) == 0.0
+
+
+def test_steady_residual_judges_a_thin_flow_at_its_own_depth() -> None:
+    """A 1 mm sheet beside a 1 m pool, changing by 1e-6 m/s: 1e-3 /s of its own depth, which a
+    residual scaled by the deepest cell (1e-6 /s) would call steady at the default 1e-6."""
+    h_old = np.r_[np.full(12, 1.0), np.full(12, 1e-3)]
+    q_old = np.zeros(24)
+    h = h_old.copy()
+    h[14:-2] += 1e-6
+    assert k.steady_residual(h, q_old, h_old, q_old, 1.0, 1e-3, G) == pytest.approx(1e-3)
 
 
 # --- boundaries --------------------------------------------------------------------------------
