@@ -628,6 +628,8 @@ class ReservoirProbe:
         m["x_body"] = first_rise(xc[past], -d[past], -r.dx)
         n_res = int(np.count_nonzero(f & (p.x < 0.0)))
         outlet = self.setup.outlet
+        # the clear-water depth against the weir (the last column ends at its face)
+        m["h_weir"] = float(d[-1]) if d.size else math.nan
         self.rows.append({"t": sim.t, **m, "x_tip": min(tip, r.x_weir),
                           "reservoir_level": n_res * r.dx * r.dx / r.reservoir_length,
                           "n_fluid": float(np.count_nonzero(f)),
@@ -652,8 +654,9 @@ class ReservoirResult:
     series : dict of str to ndarray, shape (k,)
         Every ``output_every``: t, q_gate, y_c, x_toe, y1, x1, v1, F1, y2, y2_belanger,
         froude_min, x_froude_min (:func:`froude_minimum`), x_body (front of the water at
-        least one particle layer deep), x_tip (the foremost fluid particle),
-        reservoir_level (mean depth of the reservoir), n_fluid, n_passed; and w,
+        least one particle layer deep), x_tip (the foremost fluid particle), h_weir (the
+        clear-water depth of the column against the weir), reservoir_level (mean depth of
+        the reservoir), n_fluid, n_passed; and w,
         F1_moving, y2_belanger_moving (:func:`moving_jump`).
     table : list of dict
         At the paper's times (5, 10, 15, 20 s, those the run reaches): t, y1, v1, F1,

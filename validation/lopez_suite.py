@@ -84,7 +84,7 @@ def compare_table1(table: list[dict[str, float]]) -> list[dict[str, float]]:
 def suite_data(res: ReservoirResult) -> dict[str, Any]:
     """The JSON-ready data of a run for the report and :func:`plot_lopez`."""
     keys = ("t", "y1", "v1", "F1", "y2", "y2_belanger", "y2_belanger_moving", "w", "x_toe",
-            "x_body", "x_tip", "q_gate", "froude_min", "reservoir_level", "n_passed")
+            "x_body", "x_tip", "h_weir", "q_gate", "froude_min", "reservoir_level", "n_passed")
     d = res.to_dict()
     return {"summary": {k: v for k, v in res.summary.items()}, "table": res.table,
             "rows": compare_table1(res.table),

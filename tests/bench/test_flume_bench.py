@@ -4,7 +4,8 @@ Run with ``python -m pytest tests/bench --benchmark-enable``. Case: the smooth f
 F1 = 4, y1 = 0.1 m (``Flume(y1=0.1, v1=4 sqrt(g y1))``) at 10 and 20 particles per y1, with
 each closure of :mod:`sph.closures`, 100 steps after a short warm start, open boundaries
 included (a step as :func:`sph.flume.run_flume` takes it, without the probes); figure of merit
-particle-steps per second, with all threads. Without ``--benchmark-enable`` each case runs
+particle-steps per second of the active particles (the recycling pool's parked ones, which
+every loop skips, not counted), with all threads. Without ``--benchmark-enable`` each case runs
 once at 4 particles per y1 for 5 steps: the path is checked, not timed.
 """
 
@@ -14,10 +15,12 @@ import math
 import statistics
 
 import numba
+import numpy as np
 import pytest
 
 from reference.scene import SPH_VISCOSITIES
 from sph.flume import Flume
+from sph.physics import INACTIVE
 from sph.simulation import Simulation
 
 Y1 = 0.1
@@ -44,8 +47,9 @@ def test_bench_flume_steps(benchmark, per_y1, viscosity):
 
     def go():
         n0, w0 = sim.stats.n_steps, sim.stats.wall_time_s
+        active = int(np.count_nonzero(sim.p.kind != INACTIVE))
         sim.run(sim.t + steps * sim._dt())
-        rates.append(sim.p.n * (sim.stats.n_steps - n0) / (sim.stats.wall_time_s - w0))
+        rates.append(active * (sim.stats.n_steps - n0) / (sim.stats.wall_time_s - w0))
 
     benchmark.pedantic(go, rounds=3 if timed else 1, iterations=1)
     assert sim.stats.n_steps - warm >= steps // 2  # dt varies little over the rounds
@@ -53,3 +57,4 @@ def test_bench_flume_steps(benchmark, per_y1, viscosity):
     benchmark.extra_info["particle_steps_per_s"] = statistics.median(rates)
     benchmark.extra_info["threads"] = sim.threads
     benchmark.extra_info["n_particles"] = sim.p.n
+    benchmark.extra_info["n_active"] = int(np.count_nonzero(sim.p.kind != INACTIVE))

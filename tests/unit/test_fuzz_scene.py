@@ -71,6 +71,7 @@ NUMERIC: dict[tuple[str, ...], tuple[float | None, bool, float | None, bool]] = 
     ("inflow", "q"): (0.0, False, None, False),
     ("reservoir", "length"): (0.0, False, None, False),
     ("reservoir", "depth"): (0.0, False, None, False),
+    ("reservoir", "basin_depth"): (0.0, True, None, False),
     ("bed", "wavelength"): (0.0, False, None, False),
     ("bed", "s_over_tc"): (0.0, False, None, False),
     ("bed", "amplitude"): (0.0, False, None, False),
@@ -183,7 +184,7 @@ def _report_count(request: pytest.FixtureRequest):
 
 def test_the_bases_are_valid() -> None:
     # so every rejection below is due to the one change made
-    assert len(BASES) == 12
+    assert len(BASES) == 14  # the seven shipped scenes, as written and canonical
     for d in BASES.values():
         case_from_dict(d, base_dir=SCENES)
 

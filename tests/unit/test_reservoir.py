@@ -273,6 +273,8 @@ def test_short_run_conserves_mass_and_flows_under_the_gate():
     assert t.size == 9 and t[-1] == pytest.approx(0.8)
     assert res.series["reservoir_level"][-1] < r.depth
     assert res.series["reservoir_level"][0] == pytest.approx(r.depth)
+    # the basin starts dry: nothing against the weir at t = 0, water there once it arrives
+    assert res.series["h_weir"][0] == 0.0 and np.nanmax(res.series["h_weir"]) > 0.0
 
 
 def test_hjump_run_reservoir_scene(tmp_path, capsys):
