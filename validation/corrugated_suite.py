@@ -71,6 +71,10 @@ SETTINGS: dict[str, dict[str, Any]] = {
 # X +- 5 percentage points: the studies round (IZ07 and MSH give "-20" / "about -20" over 42
 # tests and 7 beds), and 15-25 % is what rounds to "about 20 %"
 ROUNDING_PP = 5.0
+# particles across the corrugation depth at which the triangular bed's corrugated effect had
+# nearly gone (docs/flume.md, "With resolution the corrugated effect shrinks"): below it the
+# report says its verdicts are a coarse resolution's
+RESOLVED_PER_TC = 7.9  # 22 per y1: 7.92 across t_c = 0.36 y1
 # the claims of the findings table that the suite checks, with the column they are read from
 CLAIMS = {
     "tailwater": ("tailwater_or_conjugate_depth_change_pct", "tailwater (conjugate depth y2)",
@@ -900,6 +904,24 @@ def band_text(lo: float | None, hi: float | None) -> str:
     return "-" if not _finite(hi) else f"below {hi:+g} % (lower)"
 
 
+def _resolution_warning(particles_per_y1: float) -> list[str]:
+    """A paragraph for runs that resolve the corrugation depth t_c with fewer than
+    ``RESOLVED_PER_TC`` particles: the effect they show shrinks with resolution."""
+    from reference.scene import load_case
+
+    sc = load_case(SCENES_DIR / "triangular_f4.toml").scene
+    per_tc = particles_per_y1 * sc.bed.amplitude / sc.y1
+    if per_tc >= RESOLVED_PER_TC:
+        return []
+    return [f"<p><b>Coarse resolution: {per_tc:.1f} particles across the corrugation depth "
+            "t_c.</b> On the triangular bed the corrugated effect shrinks as t_c is resolved "
+            "(y2 against the smooth bed's -17.8 %, -12.9 % and about -6 % at 1.8, 4 and 8 "
+            "particles across t_c, the tailwater that holds the jump -10 %, -9 % and level "
+            "with the smooth bed's; docs/flume.md, \"With resolution the corrugated effect "
+            "shrinks\"): the changes and verdicts below are this resolution's and overstate "
+            "the effect.</p>"]
+
+
 def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[str]:
     """The report's "Corrugated beds" section: per-bed table, the comparison with the smooth
     bed and the findings, the paper's claims, the charts and the citations."""
@@ -919,6 +941,7 @@ def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[
             "corrugated bed, whose flume reaches 0.5 L_j + y2 past the toe); the jump length is "
             "the end of the time-averaged surface's rise; eps is the bed's drag over "
             "rho g y1²/2, from the bed force and from the momentum defect M1 - M2.</p>"]
+    head += _resolution_warning(float(p["particles_per_y1"]))
     rows = []
     for r in bed_rows(result):
         if "error" in r:

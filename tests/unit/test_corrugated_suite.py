@@ -274,6 +274,10 @@ def test_tables_charts_and_html(tmp_path: Path) -> None:
         assert f"src='{n}.png'" in page
     assert "Ead" in page and "Syamsuri" in page and "F1 ladder" in page
     assert "sph: blew up" in page
+    # 5 per y1 is 1.8 particles across t_c = 0.36 y1: the page says its verdicts overstate
+    assert "Coarse resolution: 1.8 particles across the corrugation depth" in page
+    fine = dict(res, params=dict(res["params"], particles_per_y1=22))
+    assert "Coarse resolution" not in "\n".join(cs.html_section(fine, charts))
     label, line = cs.markdown_line(res)
     assert "corrugated" in label and "triangular tailwater -20" in line
 
