@@ -702,7 +702,8 @@ class SphNumerics:
         (``"mixing_length"``, the flume only; :mod:`sph.closures`).
     boundary : {"dynamic", "repulsive"}
         Dynamic boundary particles (Crespo et al. 2007) or repulsive ones (Monaghan & Kos
-        1999, the paper's eq. 20; the solver does not run them yet).
+        1999, the paper's eq. 20): the bed and the gate of the flume (the reservoir
+        release runs dynamic ones only).
     alpha : float
         Artificial-viscosity coefficient, >= 0; default 0.01.
     cfl : float
@@ -725,6 +726,9 @@ class SphNumerics:
         Eddy viscosity over the inflow's unit discharge q = y1 V1 (dimensionless, > 0;
         default 0.05, i.e. 0.0198 m^2/s at y1 = 0.1 m, F1 = 4); used by ``viscosity =
         "eddy"``.
+    mls_every : int
+        MLS density filter (the source paper's eqs. 13-18) every this many steps, >= 0;
+        default 0 (off).
     """
 
     dx: float | None = None
@@ -739,6 +743,7 @@ class SphNumerics:
     output_every: float | None = None
     threads: int | None = None
     eddy_coefficient: float = 0.05
+    mls_every: int = 0
 
     def __post_init__(self) -> None:
         where = "[numerics.sph]"
@@ -759,6 +764,7 @@ class SphNumerics:
         _choice(where, "stop", self.stop, SPH_STOPS)
         if self.threads is not None:
             _int(where, "threads", self.threads, 1)
+        _int(where, "mls_every", self.mls_every, 0)
         if self.average is not None and self.t_end is not None and self.average > self.t_end:
             raise HydraulicInputError(
                 f"{where} average = {_g(self.average)} s must be <= t_end = {_g(self.t_end)} s"
@@ -1115,7 +1121,8 @@ def _build(d: dict[str, Any], base_dir: Path) -> Case:
     sp, sw = nm.sub("sph"), nm.sub("swe1d")
     if "threads" in sp:  # a given key is an integer (None, "default", is not a TOML value)
         _int("[numerics.sph]", "threads", sp.raw["threads"], 1)
-    sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "stop", "threads")
+    sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "stop", "threads",
+                                                "mls_every")
                              else sp.real(k))
                          for k in sp.raw})
     swe1d = Swe1dNumerics(**{k: (sw.raw[k] if k == "cells" else sw.real(k)) for k in sw.raw})

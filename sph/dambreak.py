@@ -68,9 +68,12 @@ class DamBreak:
         Gravity [m/s^2].
     boundary : str
         "dynamic" (boundary particles, Crespo et al. 2007) or "repulsive" (Monaghan & Kos
-        1999; artificial viscosity only, the column settled behind a gate first).
+        1999; the column settled behind a gate first). Repulsive walls exert no shear: with
+        "sps" the wall is free-slip as with the artificial viscosity.
     settle_time, settle_tau : float
         Settling time and damping time constant with repulsive walls [units of sqrt(2a/g)].
+    mls_every : int
+        MLS density filter (paper eqs. 13-18, :mod:`sph.mls`) every this many steps; 0: off.
     """
 
     a: float = 1.0
@@ -86,6 +89,7 @@ class DamBreak:
     boundary: str = "dynamic"
     settle_time: float = SETTLE_TIME_REPULSIVE
     settle_tau: float = SETTLE_TAU
+    mls_every: int = 0
 
     def __post_init__(self) -> None:
         if self.viscosity not in VISCOSITY_MODELS:
@@ -94,9 +98,6 @@ class DamBreak:
         if self.boundary not in BOUNDARIES:
             raise HydraulicInputError(f"boundary must be one of {', '.join(BOUNDARIES)}, got "
                                       f"{self.boundary!r}")
-        if self.boundary == "repulsive" and self.viscosity == "sps":
-            raise HydraulicInputError("repulsive walls are not combined with the SPS closure "
-                                      "yet: use --viscosity artificial or --boundary dynamic")
         for name in ("settle_time", "settle_tau"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
@@ -111,6 +112,7 @@ class DamBreak:
                 f"{self.a / 10:g} m (fewer than 10 particles across the column)")
         if self.t_end is not None and not (math.isfinite(self.t_end) and self.t_end > 0):
             raise HydraulicInputError(f"t_end must be a positive time in s, got {self.t_end}")
+        self.scheme()  # the scheme's own checks (mls_every, kernel, ...)
 
     @property
     def c0(self) -> float:
@@ -127,7 +129,8 @@ class DamBreak:
         sps = self.viscosity == "sps"
         return Scheme(dx=self.dx, c0=self.c0, h_over_dx=self.h_over_dx, kernel=self.kernel,
                       alpha=0.0 if sps else self.alpha, nu0=NU_WATER if sps else 0.0, sps=sps,
-                      delta=self.delta, cfl=self.cfl, gravity=(0.0, -self.g))
+                      delta=self.delta, cfl=self.cfl, mls_every=self.mls_every,
+                      gravity=(0.0, -self.g))
 
     @property
     def settling(self) -> tuple[float, float]:

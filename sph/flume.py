@@ -10,9 +10,10 @@ y2 and the jump length, not from a laboratory channel's length)::
     .. x_out                a downstream reach of one y2 where y2 is measured
     x_out .. x_end          outflow buffer (4 dx >= 2h), velocity q / y_t
 
-The bed is a polyline of dynamic boundary particles (:func:`sph.walls.polyline_walls`): the
-smooth upstream bed at z = 0 and, where the scene has one, the corrugated segment whose crests
-are level with it (the source paper's set-up). The run starts from the 1D model's solution
+The bed is a polyline of dynamic boundary particles (:func:`sph.walls.polyline_walls`), or
+a line of repulsive ones (the source paper's walls; :meth:`Flume.build`): the smooth upstream
+bed at z = 0 and, where the scene has one, the corrugated segment whose crests are level with
+it (the source paper's set-up). The run starts from the 1D model's solution
 (:func:`reference.swe1d.jump.solve_jump_swe1d`, the jump already in place at x_toe on the
 smooth bed) filled down to the local bed, with u = q / local depth and hydrostatic density,
 so SPH reaches its steady state in fewer flow-through times.
@@ -23,7 +24,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
@@ -46,8 +47,10 @@ from sph.checkpoint import advance, restore
 from sph.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
 from sph.open_boundary import OUTLET_DEPTHS, OpenBoundaries, TailwaterController
 from sph.particles import Particles, hydrostatic_density
-from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
+from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW, REPULSIVE
+from sph.repulsive import offset_polyline, wall_line, wall_polyline
 from sph.resources import ParticleEstimate, bed_extras, check_memory
+from sph.settle import standoff
 from sph.simulation import Callback, Domain, Scheme, Simulation
 from sph.stopping import FIXED, SteadyStop, StopState
 from sph.walls import distance_to_polyline, polyline_walls
@@ -69,6 +72,7 @@ WALL_LAYERS = 3
 CORRUGATED_REACH = 0.5
 CORRUGATED_SHAPES = tuple(s for s in SHAPES if s != "smooth")
 VISCOSITIES = CLOSURES  # Flume.viscosity (sph.closures)
+BOUNDARIES = ("dynamic", "repulsive")  # Flume.boundary
 EDDY_ON_A_BED = (
     "flume: viscosity = 'eddy' on a corrugated or profiled bed is not validated: at 10 "
     "particles per y1 it braked the stream over the troughs and drove the jump to the gate "
@@ -173,6 +177,11 @@ class Flume:
         that the outlet holds the momentum flux of a uniform stream y_t deep, the far field
         of a frictionless channel) or "surface" (its surface level, the earlier law;
         measured against each other in docs/flume.md, "Where it fails").
+    boundary : str
+        The bed and the gate as "dynamic" boundary particles (``WALL_LAYERS`` layers behind
+        the face, Crespo et al. 2007) or as lines of "repulsive" ones (Monaghan & Kos 1999,
+        the source paper's eq. 20; :meth:`build` says where the lines lie). Repulsive walls
+        exert no shear and carry no wall pressure ("continuity" only).
     """
 
     y1: float
@@ -205,6 +214,7 @@ class Flume:
     pool_fraction: float = 0.3
     outlet_depth: str = "momentum"
     closure_spec: Closure | None = None
+    boundary: str = "dynamic"
 
     def __post_init__(self) -> None:
         if self.closure_spec is not None:
@@ -239,6 +249,13 @@ class Flume:
                                       f"of {', '.join(OUTLET_DEPTHS)}")
         if not (0.0 < self.pool_fraction <= 5.0):
             raise HydraulicInputError(f"flume: pool_fraction = {self.pool_fraction} not in (0, 5]")
+        if self.boundary not in BOUNDARIES:
+            raise HydraulicInputError(f"flume: boundary = {self.boundary!r} must be one of "
+                                      f"{', '.join(BOUNDARIES)}")
+        if self.boundary == "repulsive" and self.wall_pressure != "continuity":
+            raise HydraulicInputError("flume: wall_pressure = 'extrapolated' needs dynamic "
+                                      "boundary particles (repulsive walls carry no pressure)")
+        self.scheme()  # the scheme's own checks (mls_every, ...)
 
     # -- derived quantities ------------------------------------------------------------------
     @property
@@ -366,7 +383,8 @@ class Flume:
         outflow buffer (a step at the toe: the initial surface rises over the roller, so
         this overestimates), plus the water below the crests of a corrugated bed; the
         recycling pool (``pool_fraction`` of it, at least 20 inflow rows) and the inflow
-        buffer; the bed's and the gate's ``WALL_LAYERS`` layers. Measured against
+        buffer; the bed's and the gate's ``WALL_LAYERS`` layers (one line at the repulsive
+        spacing with repulsive walls). Measured against
         :meth:`build` for the shipped scenes: docs/scenes.md.
         """
         dx, yt, y1 = self.dx, self.tailwater_depth, self.y1_eff
@@ -377,7 +395,9 @@ class Flume:
         water = (toe * y1 + (self.x_end - toe) * yt + below_crest) / dx / dx
         pool = max(self.pool_fraction * water, 20.0 * self.rows)
         top = 2.0 * yt + y1  # the gate plate's top (build)
-        walls = WALL_LAYERS * ((x1 - x0) + extra_wall + (top - y1)) / dx
+        per_length = (WALL_LAYERS / dx if self.boundary == "dynamic"
+                      else 1.0 / (self.scheme().repulsive_spacing * dx))
+        walls = per_length * ((x1 - x0) + extra_wall + (top - y1))
         return ParticleEstimate(area=water + pool + BUFFER_COLUMNS * self.rows, line=walls,
                                 dx=dx)
 
@@ -388,8 +408,28 @@ class Flume:
             f"length, {self.x_end:.3g} m, follows from the jump, and a toe target nearer the "
             "gate shortens it)"))
 
-    def build(self) -> FlumeSetup:
+    def build(self, threads: int | None = None) -> FlumeSetup:
         """Particles, scheme, domain and open boundaries of the flume, the jump in place.
+
+        With repulsive walls the water is placed where it stands at rest over them. Still
+        water stands off a repulsive wall by a height that falls with the bed pressure
+        (:func:`sph.settle.standoff`; on the F1 = 4 flume 2.4 dx under y1 and 1.7 dx under
+        y2, against dx/2 for the lattice on dynamic walls). So the bed's wall line is the
+        bed polyline moved back by ``standoff(y_t) - dx/2`` (:func:`sph.repulsive.
+        offset_polyline`): under the tailwater the lowest row stands dx/2 above the bed's
+        face, as on dynamic walls, and the bed, its corrugations and every depth measure
+        keep their datum. The shallower stream stands higher by ``lift = standoff(y1) -
+        standoff(y_t)``: the inflow rows and the water of the initial surface are raised by
+        it (the latter blended to zero between the depths y1 and y_t), and the gate's lip,
+        a vertical line at x = 0 facing downstream, is at ``y1 + lift + dx/2``, a spacing
+        above the stream's top row, out of reach of its P(x). Both lines are sampled at one
+        spacing (:func:`sph.repulsive.wall_polyline`; the gate's top is moved to a whole
+        number of them), which the scheme's ``repulsive_spacing`` is set to.
+
+        Parameters
+        ----------
+        threads : int, optional
+            Numba threads of the stand-off measurement (repulsive walls).
 
         Raises
         ------
@@ -411,14 +451,34 @@ class Flume:
         def surface(x: np.ndarray) -> np.ndarray:
             return np.interp(x, xs, eta_1d, left=self.y1_eff, right=eta_1d[-1])
 
-        bed = polyline_walls(bed_pts, dx, s.rho0, layers=WALL_LAYERS, side=+1,
-                             surface=surface, c0=s.c0, g=self.g)
-        # the gate: a plate behind x = 0 from the lip at y1 to the top (fluid downstream)
-        gate = polyline_walls(np.array([[0.0, top], [0.0, self.y1_eff]]), dx, s.rho0,
-                              layers=WALL_LAYERS, side=+1)
+        lift = 0.0  # rise of the supercritical stream over its dynamic-wall rows [m]
+        standoffs = None
+        if self.boundary == "dynamic":
+            bed = polyline_walls(bed_pts, dx, s.rho0, layers=WALL_LAYERS, side=+1,
+                                 surface=surface, c0=s.c0, g=self.g)
+            # the gate: a plate behind x = 0 from the lip at y1 to the top (fluid downstream)
+            gate = polyline_walls(np.array([[0.0, top], [0.0, self.y1_eff]]), dx, s.rho0,
+                                  layers=WALL_LAYERS, side=+1)
+            wall_bottom = zmin_bed = float(np.min(bed_pts[:, 1]))
+        else:
+            y_t = max(3, round(self.tailwater_depth / dx)) * dx
+            standoffs = (standoff(self.y1_eff, s, threads), standoff(y_t, s, threads))
+            lift = max(standoffs[0] - standoffs[1], 0.0)
+            line = offset_polyline(bed_pts, standoffs[1] - 0.5 * dx)
+            bx, by, bnx, bny, spacing = wall_polyline(line, s.repulsive_spacing * dx)
+            lip = self.y1_eff + lift + 0.5 * dx
+            top = lip + math.ceil((top - lip) / spacing) * spacing
+            gx_, gy_, gnx, gny = wall_line(0.0, top, 0.0, lip, spacing)
+            s = replace(s, repulsive_spacing=spacing / dx)
+            bed, gate = (Particles(a, b, np.zeros(a.size), np.zeros(a.size),
+                                   np.full(a.size, s.rho0), np.full(a.size, REPULSIVE, np.int8),
+                                   np.zeros(a.size, np.int64), na, nb)
+                         for a, b, na, nb in ((bx, by, bnx, bny), (gx_, gy_, gnx, gny)))
+            wall_bottom = float(np.min(by))
+            zmin_bed = float(np.min(bed_pts[:, 1]))
         # fluid: the lattice from the inlet to the end of the outflow buffer, under the surface
         ncol = round(self.x_end / dx)
-        zmin = float(np.min(bed_pts[:, 1]))
+        zmin = zmin_bed
         nrow = math.ceil((top - zmin) / dx)
         gx = (np.arange(ncol) + 0.5) * dx
         gy = zmin + (np.arange(nrow) + 0.5) * dx
@@ -434,16 +494,18 @@ class Flume:
         u = self.q / np.maximum(eta - zb, self.y1_eff)
         kind = np.where(xx >= self.x_out, OUTFLOW, FLUID).astype(np.int8)
         u = np.where(kind == OUTFLOW, self.q / self.tailwater_depth, u)
-        water = Particles(xx, yy, u, np.zeros(n_f), hydrostatic_density(eta - yy, s.rho0, s.c0,
-                                                                        self.g),
-                          kind, np.zeros(n_f, np.int64))
+        rho = hydrostatic_density(eta - yy, s.rho0, s.c0, self.g)
+        if lift > 0.0:  # the stream's rest height over repulsive walls, blended out by y_t
+            span = max(self.tailwater_depth - self.y1_eff, dx)
+            yy = yy + lift * np.clip((self.tailwater_depth - (eta - zb)) / span, 0.0, 1.0)
+        water = Particles(xx, yy, u, np.zeros(n_f), rho, kind, np.zeros(n_f, np.int64))
         # domain and parking point
         domain = Domain(xmin=x0, xmax=x1, ymin=zmin - (WALL_LAYERS + 1) * dx,
-                        ymax=top + 4.0 * self.tailwater_depth, bottom=zmin - dx)
+                        ymax=top + 4.0 * self.tailwater_depth, bottom=wall_bottom - dx)
         # left of and above the domain by more than the simulation's cell-grid margin (4 h):
         # clamped into the grid's corner cell, which no fluid particle's stencil reaches
         park = (domain.xmin - 8.0 * s.h, domain.ymax + 8.0 * s.h)
-        ob = OpenBoundaries(x_in=0.0, bed_in=0.0, y1=self.y1_eff, v1=self.v1, dx=dx,
+        ob = OpenBoundaries(x_in=0.0, bed_in=lift, y1=self.y1_eff, v1=self.v1, dx=dx,
                             x_out=self.x_out, x_end=self.x_end,
                             tailwater=self.tailwater_depth, park=park, rho0=s.rho0,
                             c0=s.c0, g=self.g, columns=BUFFER_COLUMNS,
@@ -462,12 +524,16 @@ class Flume:
         if isinstance(closure, MixingLength):
             eddy = MixingLengthField(closure, bed_pts, x0, x1, top, dx,
                                      float(getattr(self.bed, "wavelength", 0.0) or 0.0))
-        return FlumeSetup(self, particles, s, domain, ob, bed_pts, eddy)
+        return FlumeSetup(self, particles, s, domain, ob, bed_pts, eddy, standoffs)
 
 
 @dataclass
 class FlumeSetup:
-    """A built flume: what :class:`sph.simulation.Simulation` needs, plus the geometry."""
+    """A built flume: what :class:`sph.simulation.Simulation` needs, plus the geometry.
+
+    ``standoffs``: with repulsive walls, the rest heights [m] of the lowest row over a
+    repulsive bed under y1 and under the tailwater (:meth:`Flume.build`); None otherwise.
+    """
 
     flume: Flume
     particles: Particles
@@ -476,6 +542,7 @@ class FlumeSetup:
     open_boundaries: OpenBoundaries
     bed_points: np.ndarray
     eddy: MixingLengthField | None = None
+    standoffs: tuple[float, float] | None = None
 
 
 # --- running and measuring -------------------------------------------------------------------
@@ -675,16 +742,17 @@ class FlumeProbe:
     def bed_particles(self, sim: Simulation) -> np.ndarray:
         """Mask of the bed's boundary particles in the simulation's (sorted) arrays, shape (n,).
 
-        The flume's BOUNDARY particles are the bed's (layers behind the bed polyline,
-        ``setup.bed_points``) and the gate plate's (behind x = 0, from the lip at y1 up): a
-        boundary particle belongs to the bed when it lies nearer the bed polyline than the
-        gate's face (the ray x = 0, y >= y1). The nearest bed particle is (k + 1/2) dx behind
-        the bed, the nearest gate particle dx/2 behind the gate and at least y1 >= 3 dx above
-        the bed, so the rule has a margin of dx or more either way. Found once (boundary
+        The flume's BOUNDARY (or REPULSIVE) particles are the bed's (layers behind the bed
+        polyline, ``setup.bed_points``, or one line up to 1.3 dx behind it) and the gate
+        plate's (behind x = 0, from the lip at y1 up, or on x = 0 from above y1): a wall
+        particle belongs to the bed when it lies nearer the bed polyline than the gate's face
+        (the ray x = 0, y >= y1). The nearest bed particle is at most 1.3 dx behind the bed,
+        the nearest gate particle at most dx/2 behind the gate and at least y1 >= 3 dx above
+        the bed, so the rule has a margin of dx or more either way. Found once (wall
         particles neither move nor change their ids) and kept as ids.
         """
         p = sim.p
-        wall = p.kind == BOUNDARY
+        wall = (p.kind == BOUNDARY) | (p.kind == REPULSIVE)
         if self.bed_ids is None:
             fl = self.setup.flume
             b = np.flatnonzero(wall)
@@ -700,8 +768,11 @@ class FlumeProbe:
         FLUID particles with ``x_lo <= x < x_hi``, from the solver's own pair terms
         (:func:`sph.jump_diagnostics.wall_force`: pressure, and the artificial and laminar
         viscosity scaled by the scheme's ``wall_viscosity``; the SPS stress of a wall pair,
-        with ``sps`` on, is not included). Positive when the bed holds the water back. NaN
-        when no fluid lies between the sections. `pres`: pressures [Pa], shape (n,).
+        with ``sps`` on, is not included). With repulsive walls, minus the x-force of the
+        wall lines on that water (:meth:`Simulation.repulsive_accelerations`): no shear, so
+        on a corrugated bed the form drag of the flanks alone. Positive when the bed holds
+        the water back. NaN when no fluid lies between the sections. `pres`: pressures
+        [Pa], shape (n,).
 
         On a flat bed it is not zero even when free-slip: the bed particles carry a share
         of the pressure gradient of the first rows of water (their part of each kernel's
@@ -720,6 +791,11 @@ class FlumeProbe:
         f = (p.kind == FLUID) & (p.x >= x_lo) & (p.x < x_hi)
         if not np.any(f):
             return math.nan
+        if sim.repulsive:
+            # the walls' force on this water is the repulsive force alone (the pair loop
+            # skips repulsive particles); the gate's reaches 2h < x_lo from x = 0
+            ax, _ = sim.repulsive_accelerations()
+            return -s.mass * float(np.sum(ax[f]))
         b = self.bed_particles(sim) & (p.x >= x_lo - reach) & (p.x < x_hi + reach)
         nu_p = getattr(sim, "nu_p", None)
         # a per-particle viscosity (the mixing-length closure) when the simulation has one
@@ -840,7 +916,7 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     if not (math.isfinite(t_end) and t_end > 0 and 0 < average < t_end):
         raise HydraulicInputError(f"flume run: need 0 < average ({average} s) < t_end "
                                   f"({t_end} s)")
-    setup = flume.build()
+    setup = flume.build(threads)
     ob = setup.open_boundaries
     controller = None
     if flume.hold_toe:
@@ -906,7 +982,12 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
         "particle_steps_per_s": stats.particle_steps_per_s, "threads": sim.threads,
         "dx": flume.dx, "particles_per_y1": flume.y1_eff / flume.dx, "c0": flume.c0,
         "viscosity": flume.viscosity, "laminar_viscosity": flume.laminar_viscosity,
-        "controller": flume.hold_toe,
+        "controller": flume.hold_toe, "boundary": flume.boundary,
+        "mls_every": flume.mls_every,
+        "standoff_y1_dx": (None if setup.standoffs is None
+                           else setup.standoffs[0] / flume.dx),
+        "standoff_tailwater_dx": (None if setup.standoffs is None
+                                  else setup.standoffs[1] / flume.dx),
     })
     grids = final_fields(sim, flume, setup) if fields else {}
     return FlumeRun(flume, series, summary,
@@ -1138,7 +1219,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     ------
     HydraulicInputError
         For what the flume does not model: a reservoir scene (:mod:`sph.reservoir` runs
-        it), a weir control and repulsive boundaries (not yet; docs/flume.md).
+        it) and a weir control (not yet; docs/flume.md).
     """
     from dataclasses import replace
 
@@ -1152,10 +1233,6 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
         raise HydraulicInputError(
             f"scene {sc.name!r}: [control] kind = 'weir' is not run by the SPH flume yet; use "
             "'depth' or 'tailgate'")
-    if num.boundary != "dynamic":
-        raise HydraulicInputError(
-            f"scene {sc.name!r}: [numerics.sph] boundary = {num.boundary!r}: the flume uses "
-            "dynamic boundary particles (repulsive walls: see docs/sph.md)")
     x0 = sc.gate.position if sc.gate is not None else 0.0
     bed = None
     if not sc.bed.is_smooth:
@@ -1167,7 +1244,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
         x_toe=None if target is None else target - x0,
         hold_toe=sc.control.kind == "tailgate", alpha=num.alpha, cfl=num.cfl,
         viscosity=num.viscosity, eddy_coefficient=num.eddy_coefficient, nu=sc.fluid.nu,
-        rho0=sc.fluid.rho, g=sc.fluid.g)
+        rho0=sc.fluid.rho, g=sc.fluid.g, boundary=num.boundary, mls_every=num.mls_every)
     kw.update(overrides)
     flume = Flume(**kw)  # type: ignore[arg-type]
     # refused here, before a caller creates its output folder (build checks again)

@@ -62,7 +62,11 @@ division), so zero diagonals (an isolated particle) and NaN fall back too.
 Boundary particles (kind :data:`sph.physics.BOUNDARY`, dynamic boundary) are neighbours of the
 fluid particles in the sums, but their own density is copied unchanged: it is the wall's
 pressure source, evolved by the continuity equation, and the outer wall layers have a support
-that is empty on the far side of the wall. Their ``used_shepard`` flag is 0.
+that is empty on the far side of the wall. Their ``used_shepard`` flag is 0. Repulsive wall
+particles (:mod:`sph.repulsive`) and parked ones are not neighbours: they carry no fluid
+mass, so next to a repulsive wall the support is cut and the first-order MLS correction,
+which reproduces a linear density from a one-sided support, is what keeps the filtered
+density of the wall rows unbiased (Shepard's would read it low there).
 
 The pair loop is that of :mod:`sph.neighbours` / :func:`sph.physics.interactions`: arrays sorted
 by cell, ``prange`` over blocks of ``PAIR_BLOCK`` particles, one contiguous j-range per stencil
@@ -79,7 +83,7 @@ from numba import njit, prange
 
 from sph.kernel import kernel_w
 from sph.neighbours import PAIR_BLOCK, cell_coords, stencil_range, stencil_reach
-from sph.physics import FLUID
+from sph.physics import FLUID, SKIP_ALWAYS
 
 DET_TOL: float = 0.01  # det A / (A_00 A_11 A_22) below this: Shepard (module docstring)
 
@@ -87,9 +91,12 @@ DET_TOL: float = 0.01  # det A / (A_00 A_11 A_22) below this: Shepard (module do
 @njit(cache=True, inline="always", error_model="numpy")
 def _moments(i: int, x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.ndarray,
              h: float, kernel: int, cell_start: np.ndarray, xmin: float, ymin: float,
-             cell: float, ncx: int, ncy: int) -> tuple[float, float, float, float, float, float,
-                                                       float, float, float]:
+             cell: float, ncx: int, ncy: int, kind: np.ndarray
+             ) -> tuple[float, float, float, float, float, float, float, float, float]:
     """Sums over the neighbours j of particle i (self included), offsets ``s = r_ij / h``.
+
+    Repulsive wall particles and parked ones (``SKIP_ALWAYS`` of :mod:`sph.physics`) are not
+    neighbours: they carry no fluid mass (the pair loop skips them likewise).
 
     Returns ``(a00, a01, a02, a11, a12, a22, m0, m1, m2)``: the six entries of the symmetric
     moment matrix ``A = sum_j V_j W_ij p p^T`` (eq. 17, ``p = (1, s_x, s_y)``, ``V_j = m_j /
@@ -114,6 +121,8 @@ def _moments(i: int, x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.nda
     for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
         j0, j1 = stencil_range(cell_start, ccy, cx, ncx, 0, False, reach)  # a whole row
         for j in range(j0, j1):
+            if (SKIP_ALWAYS >> kind[j]) & 1:
+                continue
             rx = xi - x[j]
             ry = yi - y[j]
             r2 = rx * rx + ry * ry
@@ -175,7 +184,7 @@ def mls_filter(x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.ndarray, 
                 used_shepard[i] = 0
                 continue
             a00, a01, a02, a11, a12, a22, m0, m1, m2 = _moments(
-                i, x, y, rho, mass, h, kernel, cell_start, xmin, ymin, cell, ncx, ncy)
+                i, x, y, rho, mass, h, kernel, cell_start, xmin, ymin, cell, ncx, ncy, kind)
             # first column of adj(A) (A symmetric): beta = (c0, c1, c2) / det (eq. 16)
             c0 = a11 * a22 - a12 * a12
             c1 = a02 * a12 - a01 * a22
@@ -207,5 +216,5 @@ def shepard_filter(x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.ndarr
                 rho_out[i] = rho[i]
                 continue
             a00, _, _, _, _, _, m0, _, _ = _moments(
-                i, x, y, rho, mass, h, kernel, cell_start, xmin, ymin, cell, ncx, ncy)
+                i, x, y, rho, mass, h, kernel, cell_start, xmin, ymin, cell, ncx, ncy, kind)
             rho_out[i] = m0 / a00

@@ -211,3 +211,99 @@ def wall_line(x0: float, y0: float, x1: float, y1: float, db: float,
     nx = np.full(m + 1, -ty * normal_side)
     ny = np.full(m + 1, tx * normal_side)
     return xs, ys, nx, ny
+
+
+def offset_polyline(points: np.ndarray, distance: float, normal_side: int = +1) -> np.ndarray:
+    """The polyline moved by `distance` [m] against its normal (behind the wall face).
+
+    Each segment is moved along minus its normal (the normal as in :func:`wall_line`: the
+    direction of travel rotated by +90 deg, times `normal_side`); the moved segments of two
+    neighbours meet at the mitre point ``v - distance (n_a + n_b) / (1 + n_a . n_b)``, so the
+    moved line keeps the vertices' angles and every segment stays `distance` from its face.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, 2)
+        Vertices [m], m >= 2, no two consecutive ones equal, no reversal (turning angle
+        below 180 deg).
+    distance : float
+        Offset [m], >= 0.
+    normal_side : {+1, -1}
+        Side of the fluid, as in :func:`wall_line`.
+
+    Returns
+    -------
+    ndarray, shape (m, 2)
+        The moved vertices [m].
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    seg = np.diff(pts, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 2 or np.any(length == 0.0):
+        raise HydraulicInputError("offset_polyline: points must be (m >= 2, 2) with distinct "
+                                  "consecutive vertices")
+    n = normal_side * np.stack([-seg[:, 1], seg[:, 0]], axis=1) / length[:, None]
+    shift = np.empty_like(pts)
+    shift[0], shift[-1] = n[0], n[-1]
+    dot = np.sum(n[:-1] * n[1:], axis=1)
+    if np.any(dot <= -1.0 + 1e-9):
+        raise HydraulicInputError("offset_polyline: the polyline turns back on itself")
+    shift[1:-1] = (n[:-1] + n[1:]) / (1.0 + dot)[:, None]
+    return pts - distance * shift
+
+
+def wall_polyline(points: np.ndarray, db: float, normal_side: int = +1
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """Repulsive particles at one spacing along a polyline (corners included), with normals.
+
+    :func:`repulsive_forces` takes one spacing for every wall particle, and its P(x) sums to
+    one along a wall only at that spacing; so the whole line is sampled by arc length at
+    ``L / m`` (``m = ceil(L / db)``, L the polyline's length), both ends included, rather
+    than each segment at its own spacing. A particle's normal is the mean of the segments'
+    normals over the arc ``[s - L/(2m), s + L/(2m)]`` it stands for (weighted by length):
+    the segment's normal away from the vertices, a blend within half a spacing of one.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, 2)
+        Vertices [m], consecutive ones distinct.
+    db : float
+        Largest spacing [m], > 0.
+    normal_side : {+1, -1}
+        Side of the fluid, as in :func:`wall_line`.
+
+    Returns
+    -------
+    x, y, nx, ny : ndarray of float64, shape (k,)
+        Positions [m] and unit normals [-] into the fluid.
+    spacing : float
+        The arc-length spacing L/m [m] to pass to :func:`repulsive_forces`.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    if not (math.isfinite(db) and db > 0.0):
+        raise HydraulicInputError(f"wall_polyline: db = {db!r} m must be > 0")
+    seg = np.diff(pts, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    if pts.ndim != 2 or pts.shape[0] < 2 or np.any(length == 0.0) \
+            or not np.all(np.isfinite(pts)):
+        raise HydraulicInputError("wall_polyline: points must be finite, (m >= 2, 2), with "
+                                  "distinct consecutive vertices")
+    cum = np.concatenate([[0.0], np.cumsum(length)])
+    total = float(cum[-1])
+    m = max(1, math.ceil(total / db - 1.0e-9))
+    spacing = total / m
+    s = np.arange(m + 1) * spacing
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, length.size - 1)
+    t = (s - cum[k]) / length[k]
+    x = pts[k, 0] + t * seg[k, 0]
+    y = pts[k, 1] + t * seg[k, 1]
+    x[-1], y[-1] = pts[-1]
+    n = normal_side * np.stack([-seg[:, 1], seg[:, 0]], axis=1) / length[:, None]
+    lo = np.clip(s - 0.5 * spacing, 0.0, total)
+    hi = np.clip(s + 0.5 * spacing, 0.0, total)
+    # the normal integrated along the arc is piecewise linear between the vertices
+    big_n = np.concatenate([[[0.0, 0.0]], np.cumsum(n * length[:, None], axis=0)])
+    nx = np.interp(hi, cum, big_n[:, 0]) - np.interp(lo, cum, big_n[:, 0])
+    ny = np.interp(hi, cum, big_n[:, 1]) - np.interp(lo, cum, big_n[:, 1])
+    norm = np.hypot(nx, ny)
+    return x, y, nx / norm, ny / norm, spacing

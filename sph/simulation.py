@@ -321,9 +321,6 @@ class Simulation:
         margin = 4.0 * h
         self.repulsive = bool(np.any(particles.kind == REPULSIVE))
         self.extrapolate_walls = scheme.wall_pressure == "extrapolated"
-        if self.repulsive and (scheme.sps or scheme.mls_every):
-            raise HydraulicInputError("repulsive walls are not combined with the SPS closure or "
-                                      "the MLS filter yet: use dynamic boundary particles")
         if domain.periodic and scheme.mls_every:
             raise HydraulicInputError("the MLS density filter does not handle periodic domains "
                                       "yet: set mls_every = 0 there")
@@ -444,6 +441,22 @@ class Simulation:
                    g.xmin, g.ymin, g.cell, g.ncx, g.ncy, p.kind, self.rho_filtered,
                    self.used_shepard)
         p.rho[:] = self.rho_filtered
+
+    def repulsive_accelerations(self) -> tuple[np.ndarray, np.ndarray]:
+        """Acceleration [m/s^2] of every particle from the repulsive walls alone, shape (n,)
+        each (zero for other kinds and without repulsive walls).
+
+        On the current state with the cell list of the last sort (as :meth:`_rates` uses it);
+        times the particle mass, minus its sum is the fluid's load on the walls.
+        """
+        p, s, g = self.p, self.s, self.grid
+        ax = np.zeros(p.n)
+        ay = np.zeros(p.n)
+        if self.repulsive:
+            repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
+                             s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
+                             g.ymin, g.cell, g.ncx, g.ncy, ax, ay)
+        return ax, ay
 
     def pressure(self) -> np.ndarray:
         """Pressure of every particle [Pa] at the current state."""

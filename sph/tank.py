@@ -21,7 +21,6 @@ import numpy as np
 from reference.errors import HydraulicInputError
 from sph.particles import Particles, box_walls, fluid_block, repulsive_box
 from sph.physics import FLUID
-from sph.repulsive import repulsive_forces
 from sph.settle import settle
 from sph.simulation import Callback, Domain, Scheme, Simulation
 
@@ -129,14 +128,8 @@ def bottom_pressure(sim: Simulation, tank: HydrostaticTank) -> float:
 def wall_load(sim: Simulation, width: float) -> float:
     """Vertical force of the repulsive walls on the fluid per unit bed length [Pa]: the bed
     pressure the wall feels; at rest it carries the weight, rho0 g H for water of depth H."""
-    p, s, g = sim.p, sim.s, sim.grid
-    ax = np.zeros(p.n)
-    ay = np.zeros(p.n)
-    # on the current state, sorted by cell by the last step (as Simulation._rates calls it)
-    repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h, s.c0,
-                     sim.domain.period_x, sim.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx,
-                     g.ncy, ax, ay)
-    return s.mass * float(np.sum(ay[p.kind == FLUID])) / width
+    _, ay = sim.repulsive_accelerations()
+    return sim.s.mass * float(np.sum(ay[sim.p.kind == FLUID])) / width
 
 
 def run_tank(tank: HydrostaticTank, t_end: float = 2.0, threads: int | None = None,

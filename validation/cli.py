@@ -455,7 +455,8 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
     callbacks = []
     if args.resume is None:
         scene = DamBreak(a=args.a, dx=args.dx if args.dx is not None else args.a / 20,
-                         t_end=args.t_end, viscosity=args.viscosity, boundary=args.boundary)
+                         t_end=args.t_end, viscosity=args.viscosity, boundary=args.boundary,
+                         mls_every=args.mls_every)
         scene.check_resources()  # refused before --out is created (no partial output)
         if args.out:
             callbacks.append(Callback(args.snapshot_every,
@@ -549,6 +550,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--boundary", choices=["repulsive", "dynamic"], default="dynamic",
                    help="wall model: dynamic boundary particles or repulsive walls (Monaghan "
                         "& Kos 1999; the column is settled behind a gate first)")
+    d.add_argument("--mls-every", type=int, default=0,
+                   help="MLS density filter every this many steps (the source paper's; 0: off)")
     d.add_argument("--out", help="folder for VTU snapshots (ParaView: open dambreak.pvd)")
     d.add_argument("--snapshot-every", type=float, default=0.05, help="snapshot interval [s]")
     d.add_argument("--json", action="store_true", help="print one JSON object")

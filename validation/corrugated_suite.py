@@ -375,7 +375,8 @@ def _record(bed: str, scene: str, f1: float, flume: Any, params: Mapping[str, An
 
 
 def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None = None,
-           start_tailwater: float = 1.0) -> tuple[Any, Any]:
+           start_tailwater: float = 1.0, boundary: str = "dynamic",
+           mls_every: int = 0) -> tuple[Any, Any]:
     from reference.scene import load_case
     from sph.flume import flume_from_case
 
@@ -386,7 +387,8 @@ def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None =
         raise HydraulicInputError(f"bed {bed!r} must be one of {', '.join(BEDS)}")
     case = load_case(path)
     sc = case.scene
-    kw: dict[str, Any] = {"dx": sc.y1 / particles_per_y1, "viscosity": viscosity}
+    kw: dict[str, Any] = {"dx": sc.y1 / particles_per_y1, "viscosity": viscosity,
+                          "boundary": boundary, "mls_every": mls_every}
     if f1 is not None:
         kw["v1"] = f1 * math.sqrt(sc.fluid.g * sc.y1)
     flume = flume_from_case(case, **kw)
@@ -400,7 +402,8 @@ def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None =
 def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average: float = 1.0,
             viscosity: str = CORRUGATED_VISCOSITY, f1: float | None = None, fields: bool = True,
             threads: int | None = None, progress: Callable[..., None] | None = None,
-            start_tailwater: float = CORRUGATED_START_TAILWATER) -> dict[str, Any]:
+            start_tailwater: float = CORRUGATED_START_TAILWATER, boundary: str = "dynamic",
+            mls_every: int = 0) -> dict[str, Any]:
     """Run one bed's scene (``data/scenes/<bed>_f4.toml``) in the SPH flume.
 
     Parameters
@@ -426,6 +429,10 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     start_tailwater : float
         The tailgate controller's first tailwater over Belanger's y2 of the injected stream
         (:data:`validation.defaults.CORRUGATED_START_TAILWATER`).
+    boundary, mls_every
+        The bed's and gate's walls ("dynamic" or "repulsive") and the MLS filter's interval
+        (0: off) of :class:`sph.flume.Flume`; the source paper's configuration is
+        :data:`validation.defaults.PAPER_CONFIGURATION`.
 
     Returns
     -------
@@ -444,11 +451,13 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     if not (_finite(t_end, average) and 0 < average < t_end):
         raise HydraulicInputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
                                   f"t_end ({t_end!r} s)")
-    case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater)
+    case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater, boundary,
+                         mls_every)
     sc = case.scene
     f1_nom = float(f1) if f1 is not None else float(sc.froude)
     params = {"particles_per_y1": particles_per_y1, "t_end": t_end, "average": average,
-              "viscosity": viscosity, "start_tailwater": start_tailwater}
+              "viscosity": viscosity, "start_tailwater": start_tailwater,
+              "boundary": boundary, "mls_every": mls_every}
     t0 = time.perf_counter()
     probe = None
     kw: dict[str, Any] = {}

@@ -21,6 +21,12 @@ the gate by too high a tailwater does not: started at Belanger's y2, every corru
 under the mixing-length closure reached the gate within 5 s (docs/flume.md, "The
 mixing-length closure").
 
+``PAPER_CONFIGURATION``: the source paper's SPH as it describes it, for the side-by-side
+runs: its bed and gate as lines of repulsive particles (its eq. 20, Monaghan & Kos 1999), the
+laminar viscosity with the SPS stress (its SPH2, no artificial viscosity) and the MLS density
+filter (its eqs. 13-18). The paper does not give the filter's interval; 30 steps lies within
+the 20-40 steps usual for it (the still-water tank's tests use 20).
+
 A cached result of another closure is not reused: every cache key includes the package
 source, and the suites that reuse ``sph_default`` compare its closure with theirs.
 """
@@ -30,3 +36,5 @@ from __future__ import annotations
 FLUME_VISCOSITY = "eddy"
 CORRUGATED_VISCOSITY = "mixing_length"
 CORRUGATED_START_TAILWATER = 0.8
+PAPER_CONFIGURATION: dict[str, str | int] = {"viscosity": "sps", "boundary": "repulsive",
+                                             "mls_every": 30}

@@ -42,7 +42,7 @@ from validation import accuracy_suite, froude_suite, sph_suite  # noqa: E402
 from validation import stability_suite as stability  # noqa: E402
 from validation import swe1d_suite as suite  # noqa: E402
 from validation.datasets import DATA_DIR  # noqa: E402
-from validation.defaults import FLUME_VISCOSITY  # noqa: E402
+from validation.defaults import FLUME_VISCOSITY, PAPER_CONFIGURATION  # noqa: E402
 
 SUITES = ("quick", "full")
 ROOT = Path(__file__).resolve().parent.parent
@@ -271,6 +271,22 @@ def corrugated_run(params: dict[str, Any], smooth: dict[str, Any], log: bool) ->
                             log=lambda m: _log(log, "report:   " + m))
 
 
+def paper_run(corrugated: dict[str, Any], log: bool) -> dict[str, Any]:
+    """The four beds in the source paper's configuration beside the corrugated suite's
+    (:func:`validation.paper_suite.paper_configuration_suite`)."""
+    from validation.paper_suite import paper_configuration_suite
+
+    return paper_configuration_suite(corrugated,
+                                     progress=lambda label: _SimLog(label, log),
+                                     log=lambda m: _log(log, "report:   " + m))
+
+
+def _paper_html(result: dict[str, Any]) -> list[str]:
+    from validation.paper_suite import html_section
+
+    return html_section(result)
+
+
 def _corrugated_html(result: dict[str, Any], charts: dict[str, Path]) -> list[str]:
     from validation.corrugated_suite import html_section
 
@@ -364,10 +380,22 @@ def suite_plan(suite_name: str = "quick", log: bool = False) -> list[Suite]:
               lambda p, _: lopez(p["dx"], p["t_end"], log=log)),
     ]
     if not quick:  # the SPH engine checks take minutes; the quick report skips them
-        plan += [Suite("sph_hydrostatic", {"dx": 0.05},
-                       lambda p, _: sph_suite.hydrostatic(dx=p["dx"])),
-                 Suite("sph_dambreak", {"dx_over_a": [1 / 20, 1 / 40]},
-                       lambda p, _: sph_suite.dambreak(tuple(p["dx_over_a"])))]
+        # the paper's configuration on the four beds at the corrugated suite's settings
+        plan.append(Suite("paper_configuration",
+                          corrugated_settings(suite_name) | {"configuration":
+                                                             dict(PAPER_CONFIGURATION)},
+                          lambda p, done: paper_run(done["corrugated"], log),
+                          needs=("corrugated",)))
+        # both wall methods: the tank, and the dam break (repulsive at a/20, also with the
+        # source paper's SPS and MLS)
+        plan += [Suite("sph_hydrostatic", {"dx": 0.05, "boundaries": ["dynamic", "repulsive"]},
+                       lambda p, _: sph_suite.hydrostatic(
+                           dx=p["dx"], boundaries=tuple(p.get("boundaries", ("dynamic",))))),
+                 Suite("sph_dambreak", {"dx_over_a": [1 / 20, 1 / 40],
+                                        "repulsive_dx_over_a": [1 / 20]},
+                       lambda p, _: sph_suite.dambreak(
+                           tuple(p["dx_over_a"]),
+                           repulsive=tuple(p.get("repulsive_dx_over_a", ()))))]
     return plan
 
 
@@ -633,12 +661,27 @@ def _plot_courant(rows: list[dict[str, Any]], path: Path) -> Path:
     return path
 
 
+def _repulsive_tank_html(hs: dict[str, Any]) -> list[str]:
+    """The still-water tank with repulsive walls beside the dynamic one (when it ran)."""
+    rt = hs.get("repulsive")
+    if not rt:
+        return []
+    return [f"<p>With repulsive walls (settled {rt['settle_wall_time_s']:.1f} s of wall time "
+            f"first): largest speed sampled {100 * rt['v_peak_over_c']:.1f} % of sqrt(gH), "
+            f"{100 * rt['v_max_over_c']:.1f} % at the end; bottom pressure (lowest row) "
+            f"{100 * rt['p_bottom_error']:+.1f} % of rho0 g H, the walls' load "
+            f"{100 * rt['wall_load_error']:+.2f} % of the weight; the stand-off raised the "
+            f"surface by {rt['settle_rise'] / hs['dx']:.1f} dx while settling "
+            f"(docs/sph.md, \"Which wall where\"); {rt['wall_time_s']:.1f} s.</p>"]
+
+
 def _plot_dambreak(rows: list[dict[str, Any]], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in rows:
         fe = r["front_error"]
         ax.plot(fe["T"], fe["Z"], lw=1.3,
-                label=f"SPH dx = a/{round(1 / r['dx_over_a'])}: {r['n_particles']} particles, "
+                label=f"SPH {r.get('walls', 'dynamic')}, a/{round(1 / r['dx_over_a'])}: "
+                      f"{r['n_particles']} particles, "
                       f"{r['wall_time_s']:.0f} s, mean {100 * fe['mean_relative_error']:+.0f} %")
     fe = rows[0]["front_error"]
     ax.plot(fe["T_measured"], fe["Z_measured"], "ko", ms=4, label="Martin & Moyce (1952)")
@@ -771,6 +814,10 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
         more, corrugated_charts = write_outputs(data["corrugated"], out, _write_csv)
         paths += more
         charts.update(corrugated_charts)
+    if "paper_configuration" in data:  # paper_configuration.csv and its claims
+        from validation.paper_suite import write_outputs as paper_outputs
+
+        paths += paper_outputs(data["paper_configuration"], out, _write_csv)
     if "sph_dambreak" in data:
         charts["dambreak"] = _plot_dambreak(data["sph_dambreak"], out / "sph_dambreak.png")
     paths += list(charts.values())
@@ -1052,6 +1099,7 @@ def _write_html(data: dict[str, Any], charts: dict[str, Path], path: Path) -> Pa
         *(accuracy_suite.html_section(data["accuracy_speed"], charts["accuracy_speed"].name)
           if "accuracy_speed" in data else []),
         *(_corrugated_html(data["corrugated"], charts) if "corrugated" in data else []),
+        *(_paper_html(data["paper_configuration"]) if "paper_configuration" in data else []),
         *_lopez_html(data["lopez"], charts),
         "<h2>1D model and Belanger: default case, y1 = 0.1 m, F1 = 4</h2>",
         _table_html([dc["belanger"], dc["swe1d"]], keys),
@@ -1091,7 +1139,8 @@ def _write_html(data: dict[str, Any], charts: dict[str, Path], path: Path) -> Pa
         "<p>Data: " + html.escape(" ".join(gc["citation"][:2])) + "</p>",
     ]
     if "sph_dambreak" in data:
-        rows = [{"dx_over_a": r["dx_over_a"], "n_particles": r["n_particles"],
+        rows = [{"walls": r.get("walls", "dynamic"), "dx_over_a": r["dx_over_a"],
+                 "n_particles": r["n_particles"],
                  "n_steps": r["n_steps"], "mean_front_error": r["front_error"][
                      "mean_relative_error"],
                  "max_front_error": r["front_error"]["max_abs_relative_error"],
@@ -1107,6 +1156,7 @@ def _write_html(data: dict[str, Any], charts: dict[str, Path], path: Path) -> Pa
             "<h2>SPH engine: still water (1 m x 0.5 m, dx = 0.05 m, 2 s)</h2>",
             f"<p>max speed {100 * hs['v_max_over_c']:.1f} % of sqrt(gH); bottom pressure "
             f"{100 * hs['p_bottom_error']:+.1f} % of rho0 g H; {hs['wall_time_s']:.1f} s.</p>",
+            *_repulsive_tank_html(hs),
         ]
     parts += _stability_html(data, charts)
     parts += _runs_html(data)
@@ -1233,6 +1283,10 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
         from validation.corrugated_suite import markdown_line
 
         add(*markdown_line(data["corrugated"]))
+    if "paper_configuration" in data:
+        from validation.paper_suite import markdown_line as paper_line
+
+        add(*paper_line(data["paper_configuration"]))
 
     add("default case (y1 = 0.1 m, F1 = 4)",
         f"1D y2 = {sw['y2']:.5f} m vs Belanger {bel['y2']:.5f} m "
@@ -1272,12 +1326,18 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
     if "sph_dambreak" in data:
         for r in data["sph_dambreak"]:
             fe = r["front_error"]
-            add(f"SPH dam break a/{round(1 / r['dx_over_a'])} vs Martin & Moyce",
+            add(f"SPH dam break a/{round(1 / r['dx_over_a'])}, {r.get('walls', 'dynamic')} "
+                "walls, vs Martin & Moyce",
                 f"front mean {_pct(fe['mean_relative_error'], 1)}, max "
                 f"{100 * fe['max_abs_relative_error']:.1f} %; {r['wall_time_s']:.1f} s")
         hs = data["sph_hydrostatic"]
         add("SPH still water", f"max speed {100 * hs['v_max_over_c']:.1f} % of sqrt(gH), "
             f"bottom pressure {_pct(hs['p_bottom_error'], 1)}")
+        if "repulsive" in hs:
+            rt = hs["repulsive"]
+            add("SPH still water, repulsive walls (settled)",
+                f"peak speed {100 * rt['v_peak_over_c']:.1f} % of sqrt(gH), bottom pressure "
+                f"{_pct(rt['p_bottom_error'], 1)}, wall load {_pct(rt['wall_load_error'], 2)}")
     sph = data["sph_stability"]
     add("SPH stability map", _counts(sph))
     add("1D stability map", _counts(data["swe1d_stability"]))

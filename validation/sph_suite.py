@@ -47,13 +47,28 @@ def front_error(front: list[tuple[float, float]] | list[list[float]], a: float,
             "n_points": int(covered.sum())}
 
 
+# the dam break's wall configurations: dynamic walls; repulsive walls with the artificial
+# viscosity; and the source paper's combination, repulsive walls with SPS and the MLS filter
+# (validation.defaults.PAPER_CONFIGURATION's interval)
+WALLS = {"dynamic": {"boundary": "dynamic"},
+         "repulsive": {"boundary": "repulsive"},
+         "repulsive, SPS, MLS": {"boundary": "repulsive", "viscosity": "sps", "mls_every": 30}}
+
+
 def dambreak(dx_over_a: tuple[float, ...] = (1 / 20, 1 / 40), a: float = 1.0,
-             threads: int | None = 1) -> list[dict[str, Any]]:
-    """Dam break at several resolutions: front error against Martin & Moyce, energy budget."""
+             threads: int | None = 1, repulsive: tuple[float, ...] = ()
+             ) -> list[dict[str, Any]]:
+    """Dam break at several resolutions: front error against Martin & Moyce, energy budget.
+
+    Dynamic walls at every ``dx_over_a``; at every ``repulsive`` resolution also the two
+    repulsive configurations of :data:`WALLS`. Each row names its ``walls``.
+    """
+    runs = [("dynamic", r) for r in dx_over_a]
+    runs += [(w, r) for r in repulsive for w in WALLS if w != "dynamic"]
     rows = []
-    for r in dx_over_a:
+    for walls, r in runs:
         t0 = time.perf_counter()
-        res = run_dambreak(DamBreak(a=a, dx=r * a), threads=threads)
+        res = run_dambreak(DamBreak(a=a, dx=r * a, **WALLS[walls]), threads=threads)
         err = front_error(res.front, a)
         e0 = res.energy[0]
         e1 = res.energy[-1]
@@ -64,13 +79,29 @@ def dambreak(dx_over_a: tuple[float, ...] = (1 / 20, 1 / 40), a: float = 1.0,
             "dissipated_viscous": e1["dissipated"], "elastic_gained": elastic,
             "unaccounted": released - e1["kinetic"] - e1["dissipated"] - elastic,
         }
-        rows.append(res.to_dict() | {"dx_over_a": r, "front_error": err, "energy_budget": budget,
+        rows.append(res.to_dict() | {"dx_over_a": r, "walls": walls, "front_error": err,
+                                     "energy_budget": budget,
                                      "total_wall_time_s": time.perf_counter() - t0})
     return rows
 
 
-def hydrostatic(dx: float = 0.025, t_end: float = 2.0, threads: int | None = 1
-                ) -> dict[str, Any]:
-    """Still water for t_end: velocity noise and bottom pressure."""
-    return run_tank(HydrostaticTank(dx=dx), t_end=t_end, threads=threads) | {"dx": dx,
-                                                                              "t_end": t_end}
+TANK_KEYS = ("v_max_over_c", "v_peak_over_c", "p_bottom_error", "surface_drop",
+             "wall_load_error", "settle_rise", "settle_wall_time_s", "wall_time_s")
+
+
+def hydrostatic(dx: float = 0.025, t_end: float = 2.0, threads: int | None = 1,
+                boundaries: tuple[str, ...] = ("dynamic",)) -> dict[str, Any]:
+    """Still water for t_end: velocity noise and bottom pressure.
+
+    The first boundary's figures at the top level (``run_tank``'s keys, ``dx``, ``t_end``);
+    each further one's (:data:`TANK_KEYS`, with repulsive walls after settling) under its
+    name.
+    """
+    out: dict[str, Any] = {}
+    for i, b in enumerate(boundaries):
+        r = run_tank(HydrostaticTank(dx=dx, boundary=b), t_end=t_end, threads=threads)
+        if i == 0:
+            out |= r | {"dx": dx, "t_end": t_end, "boundary": b}
+        else:
+            out[b] = {k: r.get(k) for k in TANK_KEYS}
+    return out

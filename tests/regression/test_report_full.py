@@ -1,11 +1,14 @@
 """The full report's plan end to end at tiny sizes: the suites only the full report runs (the
-corrugated F1 ladder, the SPH still-water tank and dam break) and the files and sections they
+corrugated F1 ladder, the source paper's configuration on the four beds, the SPH still-water
+tank and dam break) and the files and sections they
 add are written, so a full report does not fail at its end after hours of runs.
 
 The suites shared with the quick report are those of the tiny quick plan and are read from the
 tiny quick report's cache (built once per session by tests/regression/tiny_report.py), so this
 costs the full-only runs only: the corrugated suite at 3 particles per y1 for 0.4 s with a
-one-point ladder, the tank at its full dx = 0.05 m (2 s), the dam break at a/10.
+one-point ladder (and the paper's configuration at its settings), the tank at dx = 0.0625 m
+(2 s, both wall methods), the dam break at a/10 (dynamic, repulsive, repulsive with SPS and
+MLS).
 """
 
 from __future__ import annotations
@@ -28,7 +31,10 @@ from validation import report as rp
 TINY_CORRUGATED = {"particles_per_y1": 3, "t_end": 0.4, "average": 0.2,
                    "ladder": {"F1": [4.0], "particles_per_y1": 3, "t_end": 0.4,
                               "average": 0.2}}
-TINY = {"sph_dambreak": {"dx_over_a": [0.1]}}  # the tank keeps its full dx (2 s of CPU)
+# both wall methods at the coarsest sizes their scenes accept: the tank at 8 rows, the dam
+# break at a/10 (and its repulsive configurations at a/10)
+TINY = {"sph_dambreak": {"dx_over_a": [0.1], "repulsive_dx_over_a": [0.1]},
+        "sph_hydrostatic": {"dx": 0.0625, "boundaries": ["dynamic", "repulsive"]}}
 
 
 def tiny_full_plan(original):
@@ -67,7 +73,7 @@ def full_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[st
 
 def test_full_plan_has_the_full_only_suites():
     names = [s.name for s in rp.suite_plan("full")]
-    assert {"sph_hydrostatic", "sph_dambreak"} <= set(names)
+    assert {"sph_hydrostatic", "sph_dambreak", "paper_configuration"} <= set(names)
     assert "ladder" in {s.name: s for s in rp.suite_plan("full")}["corrugated"].params
     # the tiny plan keeps every suite of the full one, in its order
     assert [s.name for s in tiny_full_plan(rp.suite_plan)("full")] == names
@@ -78,12 +84,13 @@ def test_shared_suites_come_from_the_quick_cache(full_report):
     runs = data["suite_runs"]
     assert data["suite"] == "full"
     ran = {n for n, r in runs.items() if not r["cached"]}
-    assert ran == {"corrugated", "sph_hydrostatic", "sph_dambreak"}
+    assert ran == {"corrugated", "paper_configuration", "sph_hydrostatic", "sph_dambreak"}
 
 
 def test_full_only_files_are_written(full_report):
     out, data = full_report
-    for name in ("sph_dambreak.png", "corrugated_ladder.csv", "report.md", "report.html"):
+    for name in ("sph_dambreak.png", "corrugated_ladder.csv", "paper_configuration.csv",
+                 "paper_configuration_claims.csv", "report.md", "report.html"):
         assert (out / name).stat().st_size > 0, name
     with open(out / "corrugated_ladder.csv", newline="") as f:
         rows = list(csv.DictReader(f))
@@ -102,9 +109,21 @@ def test_full_only_sections_are_in_the_pages(full_report):
     for img in images:
         assert (out / img).is_file(), img  # every image the page names exists
     assert "Suite full" in md
+    # the paper's configuration beside ours: a row per bed and configuration, both verdicts
+    assert "The source paper's configuration beside ours" in html
+    assert "source paper's configuration beside ours" in md
+    rows = data["paper_configuration"]["rows"]
+    assert sorted((r["configuration"], r["bed"]) for r in rows) == sorted(
+        (c, b) for c in ("paper", "ours") for b in ("smooth", "triangular", "trapezoidal",
+                                                     "sinusoidal"))
+    assert data["paper_configuration"]["params"]["boundary"] == "repulsive"
     # the tank and the dam break have a headline line each, with their numbers
     dam = [ln for ln in md.splitlines() if "dam break" in ln.lower() and "SPH" in ln]
     assert dam, md
     hs = data["sph_hydrostatic"]
-    assert hs["dx"] == 0.05 and math.isfinite(hs["v_max_over_c"])
-    assert [r["dx_over_a"] for r in data["sph_dambreak"]] == [0.1]
+    assert hs["dx"] == 0.0625 and math.isfinite(hs["v_max_over_c"])
+    assert math.isfinite(hs["repulsive"]["wall_load_error"])
+    assert "With repulsive walls" in html and "repulsive walls (settled)" in md
+    assert [(r["walls"], r["dx_over_a"]) for r in data["sph_dambreak"]] == [
+        ("dynamic", 0.1), ("repulsive", 0.1), ("repulsive, SPS, MLS", 0.1)]
+    assert sum("dam break" in ln.lower() and "repulsive" in ln for ln in md.splitlines()) == 2

@@ -54,7 +54,7 @@ def test_dambreak_table_output(capsys):
         (["dambreak", "--a", "-1"], "a must be"),
         (["dambreak", "--threads", "0"], "threads"),
         (["dambreak", "--t-end", "-1"], "t_end"),
-        (["dambreak", "--boundary", "repulsive", "--viscosity", "sps"], "SPS"),
+        (["dambreak", "--mls-every", "-1"], "mls_every"),
     ],
 )
 def test_dambreak_bad_input(capsys, argv, needle):

@@ -174,3 +174,19 @@ def test_run_swe1d_writes_its_profile(tmp_path, capsys):
     assert up and down and min(up) > 1.0 and max(down) < 1.0
     assert (out / "profile.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert json.loads((out / "summary_swe1d.json").read_text())["y2"] == res["y2"]
+
+
+def test_run_the_papers_configuration(capsys, tmp_path):
+    """A paper_<bed>_f4.toml scene runs through ``hjump run`` with its repulsive bed and gate,
+    SPS and MLS (at 5 particles per y1, the fewest the wavelength allows, and 0.12 s), and
+    says so in its summary."""
+    text = (SCENES / "paper_triangular_f4.toml").read_text(encoding="utf-8")
+    text = text.replace("particles_per_y1 = 10.0", "particles_per_y1 = 5.0\nt_end = 0.12\n"
+                        "average = 0.06\nthreads = 1\nstop = \"fixed\"")
+    path = tmp_path / "paper_tiny.toml"
+    path.write_text(text, encoding="utf-8")
+    res = _json(capsys, ["run", str(path), "--method", "sph", "--json"])
+    s = res["summary"] if "summary" in res else res
+    assert s["boundary"] == "repulsive" and s["mls_every"] == 30 and s["viscosity"] == "sps"
+    assert 0.5 < s["standoff_tailwater_dx"] < s["standoff_y1_dx"] < 2.6
+    assert abs(s["mass_balance_error"]) < 1e-12  # no particle lost (round-off of the sums)

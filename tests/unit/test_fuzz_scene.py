@@ -97,7 +97,8 @@ NUMERIC: dict[tuple[str, ...], tuple[float | None, bool, float | None, bool]] = 
     ("numerics", "swe1d", "courant"): (0.0, False, 1.0, True),
     ("numerics", "swe1d", "manning_n"): (0.0, True, None, False),
 }
-INTEGER = {("numerics", "sph", "threads"): 1, ("numerics", "swe1d", "cells"): 10}
+INTEGER = {("numerics", "sph", "threads"): 1, ("numerics", "sph", "mls_every"): 0,
+           ("numerics", "swe1d", "cells"): 10}
 CHOICE = {("bed", "shape"), ("control", "kind"), ("numerics", "sph", "viscosity"),
           ("numerics", "sph", "boundary")}
 # required keys (or one of a group); deleting any present one must be refused
@@ -184,7 +185,7 @@ def _report_count(request: pytest.FixtureRequest):
 
 def test_the_bases_are_valid() -> None:
     # so every rejection below is due to the one change made
-    assert len(BASES) == 14  # the seven shipped scenes, as written and canonical
+    assert len(BASES) == 22  # the eleven shipped scenes, as written and canonical
     for d in BASES.values():
         case_from_dict(d, base_dir=SCENES)
 

@@ -55,7 +55,8 @@ BASE: dict[str, Any] = {
     "numerics": {
         "sph": {"dx": 0.01, "viscosity": "sps", "boundary": "dynamic", "alpha": 0.02,
                 "cfl": 0.25, "t_end": 30.0, "average": 10.0, "stop": "steady",
-                "output_every": 0.5, "threads": 4, "eddy_coefficient": 0.08},
+                "output_every": 0.5, "threads": 4, "eddy_coefficient": 0.08,
+                "mls_every": 20},
         "swe1d": {"cells": 500, "courant": 0.6, "manning_n": 0.01},
     },
 }
@@ -185,9 +186,9 @@ def test_corrugations_default_from_the_gate_to_the_channel_end() -> None:
 
 def test_key_is_stable() -> None:
     # A changed value here means every cached sweep result is invalidated: do that on purpose
-    # (last: [numerics.sph] stop, which changes when an SPH run ends)
+    # (last: [numerics.sph] mls_every, the MLS density filter's interval)
     assert case_from_dict(BASE).key() == (
-        "56240af8e37dcf2dabd37c524aa53ca1e205ec82dcd81f8d61fe53da6f4198d0"
+        "50742bacf6cbcd1eb13054985f7f399b9d863b40be3d1648406e435826d03198"
     )
     assert re.fullmatch(r"[0-9a-f]{64}", case_from_dict(BASE).key())
 

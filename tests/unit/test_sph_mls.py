@@ -28,7 +28,7 @@ from sph_reference import ref_w
 from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
 from sph.mls import DET_TOL, mls_filter, shepard_filter
 from sph.neighbours import CellGrid, NeighbourSearch
-from sph.physics import BOUNDARY, FLUID
+from sph.physics import BOUNDARY, FLUID, INACTIVE, REPULSIVE
 
 ROOT = Path(__file__).resolve().parents[2]
 RTOL = 1.0e-10  # relative to rho; see the module docstring
@@ -180,6 +180,42 @@ def test_matches_brute_force(name: str, seed: int) -> None:
     # the filter does something: MLS differs from the input and from Shepard by >> RTOL
     assert np.max(np.abs(out - rho)[fluid] / rho[fluid]) > 1e-3
     assert np.max(np.abs(out - shep)[fluid] / rho[fluid]) > 1e-4
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_repulsive_and_parked_particles_are_not_neighbours(name: str) -> None:
+    """A lattice block on a repulsive wall line (spacing DX/2, DX/2 below the lowest row) with
+    parked particles among the fluid: both filters give the densities of the block alone (to
+    round-off: the cell grid, and so the order of the sums, differs) and leave the wall and
+    parked densities as they were. Counted as neighbours, the wall line's mass would raise
+    the bottom row's densities by 17-34 % (both kernels); the check asks for 10 %."""
+    kernel = KINDS[name]
+    x, y = lattice(10, 6, 0.1, 3)
+    rho = linear_rho(x, y)
+    m = RHO0 * DX * DX * np.ones(x.size)
+    kind = np.full(x.size, FLUID, np.int8)
+    wx = np.arange(-4, 40) * 0.5 * DX
+    wy = np.full(wx.size, -0.5 * DX)
+    px, py = x[::7] + 0.1 * DX, y[::7]  # parked particles, placed where they would count
+    xa = np.concatenate([x, wx, px])
+    ya = np.concatenate([y, wy, py])
+    ra = np.concatenate([rho, np.full(wx.size + px.size, 1.7 * RHO0)])
+    ma = np.concatenate([m, np.full(wx.size + px.size, RHO0 * DX * DX)])
+    ka = np.concatenate([kind, np.full(wx.size, REPULSIVE, np.int8),
+                         np.full(px.size, INACTIVE, np.int8)])
+    out, shep, flag = run_filters(xa, ya, ra, ma, ka, kernel=kernel)
+    alone, shep_alone, flag_alone = run_filters(x, y, rho, m, kind, kernel=kernel)
+    n = x.size
+    assert np.allclose(out[:n], alone, rtol=RTOL, atol=0.0)
+    assert np.allclose(shep[:n], shep_alone, rtol=RTOL, atol=0.0)
+    assert np.array_equal(flag[:n], flag_alone)
+    assert np.array_equal(out[n:], ra[n:]) and np.all(flag[n:] == 0)
+    # the check can fail: with the wall counted the bottom row reads far above its density
+    counted = ka.copy()
+    counted[counted == REPULSIVE] = FLUID
+    with_wall, _, _ = run_filters(xa, ya, ra, ma, counted, kernel=kernel)
+    bottom = y < 0.5 * DX
+    assert np.all(with_wall[:n][bottom] > 1.1 * alone[bottom])
 
 
 @pytest.mark.parametrize("name", list(KINDS))

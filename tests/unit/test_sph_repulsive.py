@@ -298,6 +298,69 @@ def test_wall_line_conventions_and_errors() -> None:
             rp.wall_line(*args, **kw)
 
 
+# --- wall_polyline, offset_polyline ------------------------------------------------------------
+
+# a flat approach, a 45-degree V (the triangular corrugation) and a flat tail [m]
+V_BED = np.array([[0.0, 0.0], [0.3, 0.0], [0.336, -0.036], [0.372, 0.0], [0.6, 0.0]])
+
+
+def test_wall_polyline_one_spacing_with_segment_normals_away_from_corners() -> None:
+    """Arc-length samples at L/m <= db (ends exact, the fewest pieces); each normal is the
+    segment's where the particle's arc lies on one segment, a unit blend within half a
+    spacing of a corner. A straight polyline with collinear vertices gives wall_line's
+    particles, so P(x) still sums to one along it."""
+    x, y, nx, ny, sp = rp.wall_polyline(V_BED, DB)
+    seg = np.hypot(*np.diff(V_BED, axis=0).T)
+    total = float(seg.sum())
+    m = x.size - 1
+    assert sp == pytest.approx(total / m, rel=1e-15) and sp <= DB and total / (m - 1) > DB
+    assert (x[0], y[0], x[-1], y[-1]) == (0.0, 0.0, 0.6, 0.0)
+    np.testing.assert_allclose(np.hypot(nx, ny), 1.0, rtol=1e-15)
+    s = np.arange(m + 1) * sp
+    corners = np.cumsum(seg)[:-1]
+    far = np.min(np.abs(s[:, None] - corners[None, :]), axis=1) >= 0.5 * sp
+    flank = far & (x > 0.3) & (x < 0.336)
+    np.testing.assert_allclose(nx[flank], math.sqrt(0.5), rtol=1e-12)  # down-slope: (1, 1)
+    np.testing.assert_allclose(ny[flank], math.sqrt(0.5), rtol=1e-12)
+    flat = far & ((x < 0.3) | (x > 0.372))
+    assert np.all(nx[flat] == 0.0) and np.all(ny[flat] == 1.0)
+    assert np.any(~far) and np.all(ny[~far] > math.sqrt(0.5) - 1e-12)  # blends of the two
+    # the arc-length gaps are sp; a chord across a corner is shorter
+    gaps = np.hypot(np.diff(x), np.diff(y))
+    assert np.all(gaps <= sp * (1 + 1e-12)) and np.median(gaps) == pytest.approx(sp)
+    straight = np.array([[0.0, 0.0], [0.21, 0.0], [0.6, 0.0]])
+    xa, ya, nxa, nya, spa = rp.wall_polyline(straight, DB)
+    xb, yb, nxb, nyb = rp.wall_line(0.0, 0.0, 0.6, 0.0, DB)
+    np.testing.assert_allclose(xa, xb, rtol=0, atol=1e-15)
+    assert spa == pytest.approx(float(np.diff(xb)[0]), rel=1e-12)
+    np.testing.assert_array_equal(nya, nyb)
+
+
+def test_offset_polyline_keeps_each_segment_a_distance_behind_its_face() -> None:
+    """Every moved segment lies `d` behind its own face (its mid-point is d from the face's
+    line, on the side away from the normal); interior vertices are mitre points, so a
+    90-degree corner moves by d sqrt(2); bad input raises."""
+    d = 0.013
+    moved = rp.offset_polyline(V_BED, d)
+    for a, b, a2, b2 in zip(V_BED[:-1], V_BED[1:], moved[:-1], moved[1:], strict=True):
+        t = (b - a) / np.hypot(*(b - a))
+        n = np.array([-t[1], t[0]])
+        mid = 0.5 * (a2 + b2)
+        assert float(np.dot(mid - a, n)) == pytest.approx(-d, rel=1e-12)
+        e = b2 - a2
+        assert e[0] * t[1] - e[1] * t[0] == pytest.approx(0.0, abs=1e-15)  # parallel
+    box = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.0]])  # a side wall meeting the floor
+    got = rp.offset_polyline(box, d)
+    np.testing.assert_allclose(got[1], [-d, -d], rtol=1e-12)
+    assert np.hypot(*(got[1] - box[1])) == pytest.approx(d * math.sqrt(2.0))
+    with pytest.raises(HydraulicInputError):
+        rp.offset_polyline(np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]), d)
+    with pytest.raises(HydraulicInputError):
+        rp.offset_polyline(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), d)
+    with pytest.raises(HydraulicInputError):
+        rp.wall_polyline(V_BED, 0.0)
+
+
 # --- NUMBA_DISABLE_JIT -------------------------------------------------------------------------
 
 _JIT_SCRIPT = r"""

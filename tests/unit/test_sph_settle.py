@@ -53,3 +53,34 @@ def test_rejects_bad_times(t_settle, tau):
     particles, scheme, domain = _tank()
     with pytest.raises(HydraulicInputError, match="positive time"):
         settle(particles, scheme, domain, t_settle, tau)
+
+
+def test_standoff_falls_with_depth() -> None:
+    """Still water stands off a repulsive line by more than the lattice's dx/2 and less than
+    the force's reach 2h, the more the shallower (the bed pressure over A sets it).
+    Measured: 2.22 and 1.48 dx under 4 and 16 rows."""
+    from sph.settle import standoff
+    from sph.simulation import Scheme
+
+    s = Scheme(dx=0.05, c0=40.0, alpha=0.1, gravity=(0.0, -9.81))
+    shallow, deep = standoff(0.2, s, threads=1), standoff(0.8, s, threads=1)
+    assert 0.5 * s.dx < deep < shallow < 2.0 * s.h
+    with pytest.raises(HydraulicInputError, match="3 rows"):
+        standoff(0.1, s)
+
+
+@pytest.mark.slow  # 10 s
+def test_the_coarse_strip_stands_in_for_deep_water(monkeypatch) -> None:
+    """Water deeper than STRIP_ROWS rows is measured on a coarser strip, which gives the
+    stand-off of the full strip in units of dx within 5 % (the flume's scheme: 1.75 and
+    1.69 dx under 26 and 52 rows, 3 %). Measured here: under 24 rows 1.201 dx on the coarse
+    strip against 1.199 dx on the full one."""
+    import sph.settle as st
+    from sph.simulation import Scheme
+
+    s = Scheme(dx=0.05, c0=40.0, alpha=0.1, gravity=(0.0, -9.81))
+    coarse = st.standoff(1.2, s, threads=1)  # 24 rows: on a strip of 16
+    st._STANDOFFS.clear()
+    monkeypatch.setattr(st, "STRIP_ROWS", 32)
+    full = st.standoff(1.2, s, threads=1)
+    assert coarse == pytest.approx(full, rel=0.05)

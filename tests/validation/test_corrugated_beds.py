@@ -1,6 +1,7 @@
 """The four beds at 5 particles per y1 under one closure, against the corrugated-bed findings
 (slow: the corrugated suite's quick settings, four SPH flume runs of 6 s, about 12 minutes of
-CPU on one thread).
+CPU; on 2 threads, whose realisation the figures below are: the flow is chaotic, and another
+thread count sums in another order and gives another realisation).
 
 The laboratory studies of data/corrugated_bed_findings.csv (Ead & Rajaratnam 2002; Izadjoo &
 Shafai-Bejestan 2007; the Mashhad sinusoidal-bed study) find, at the same inflow, the
@@ -21,12 +22,13 @@ smooth bed's. The checks, each bed against the suite's own smooth bed under the 
   differ by the bed particles' share of the water's pressure gradient (about 0.5 on the
   smooth bed at this resolution, docs/flume.md "Measuring"), 6 % of an eps of 8, plus the
   window's scatter of M1 - M2 (std 0.3-0.4 in eps units). On the short reach it closes for
-  the trapezoidal bed only: a strict xfail carries the others' figures.
+  the trapezoidal bed only: a strict xfail carries the others' figures (the triangular
+  bed's lies near the bound: within 15 % in a one-thread realisation).
 
 Measured (docs/findings/2026-12-22-corrugated-domain-and-ladder.md, one realisation each,
-short reach): y2 -17.8 / -18.6 / -17.4 % (triangular / trapezoidal / sinusoidal), rise
-length -62 to -63 %, E_L/E1 +0.087 to +0.097, eps 6.18 / 6.95 / 5.70 against 7.34 / 7.64 /
-6.89 from the momentum fluxes (16 / 9 / 17 % apart).
+short reach, 2 threads): y2 -17.5 / -18.7 / -16.6 % (triangular / trapezoidal / sinusoidal),
+rise length -60 / -64 / -65 %, E_L/E1 +0.093 / +0.087 / +0.083, eps 5.89 / 7.18 / 5.45
+against 7.22 / 7.68 / 6.88 from the momentum fluxes (23 / 7 / 26 % apart).
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ EPS_AGREEMENT = 0.15  # relative difference of eps and eps_momentum, at most
 @pytest.fixture(scope="module")
 def suite() -> dict:
     s = cs.SETTINGS["quick"]
-    return cs.corrugated_suite(**s, threads=1)
+    return cs.corrugated_suite(**s, threads=2)  # the realisation quoted above
 
 
 def _claim(suite: dict, bed: str, claim: str) -> dict:
@@ -99,9 +101,9 @@ def test_bed_shear_coefficient_above_one(suite: dict, bed: str) -> None:
 
 
 @pytest.mark.parametrize("bed", [
-    _open_balance("triangular", "eps 6.18 from the bed force, 7.34 from M1 - M2 (16 %)"),
+    _open_balance("triangular", "eps 5.89 from the bed force, 7.22 from M1 - M2 (23 %)"),
     "trapezoidal",
-    _open_balance("sinusoidal", "eps 5.70 from the bed force, 6.89 from M1 - M2 (17 %)"),
+    _open_balance("sinusoidal", "eps 5.45 from the bed force, 6.88 from M1 - M2 (26 %)"),
 ])
 def test_bed_shear_closes_the_momentum_balance(suite: dict, bed: str) -> None:
     s = suite["beds"][bed]["summary"]

@@ -45,9 +45,24 @@ def test_repulsive_dambreak_initial_state_drops_the_gate():
     assert (p.u == 0.0).all() and (p.v == 0.0).all()
 
 
-def test_repulsive_dambreak_rejects_sps():
-    with pytest.raises(HydraulicInputError, match="SPS"):
-        DamBreak(boundary="repulsive", viscosity="sps")
+def test_repulsive_dambreak_with_sps_and_mls_against_martin_moyce():
+    # The source paper's combination: repulsive walls, laminar viscosity with the SPS stress
+    # (no artificial viscosity) and the MLS filter (every 30 steps), same column as above.
+    # Repulsive walls exert no shear, and the pair loop, the SPS stress and the MLS filter
+    # skip their particles (they carry no fluid mass), so the run is the free-slip one of the
+    # artificial viscosity with another closure: the same bounds apply. Measured: mean
+    # +11.6 %, max 23.3 %, released at Z0 = 0.879 (the artificial viscosity's: +9.6 %, 22.3 %,
+    # 0.889).
+    scene = DamBreak(a=0.2, dx=0.02, boundary="repulsive", viscosity="sps", mls_every=30)
+    res = run_dambreak(scene, threads=1)
+    assert res.n_fluid == 200
+    err = front_error(res.front, scene.a)
+    assert err["n_points"] == 15
+    assert 0.0 < err["mean_relative_error"] < 0.20
+    assert err["max_abs_relative_error"] < 0.30
+
+
+def test_repulsive_dambreak_rejects_bad_input():
     with pytest.raises(HydraulicInputError, match="boundary"):
         DamBreak(boundary="ghost")
     with pytest.raises(HydraulicInputError, match="gate"):
