@@ -3,7 +3,8 @@
 A closure is a small frozen object that turns a flume's inflow (its unit discharge q) into the
 viscous terms of the WCSPH scheme (:class:`ViscousTerms`: the artificial-viscosity coefficient,
 a uniform laminar viscosity, the SPS stress, a per-particle eddy viscosity). The flume, the
-scene files and the report name them:
+scene files and the report name them; the dam break and the reservoir release (which take
+"artificial" and "sps" only) get their terms here too:
 
 - ``"artificial"`` (:class:`Artificial`): Monaghan's artificial viscosity alone.
 - ``"sps"`` (:class:`LaminarSPS`): water's laminar viscosity with the SPS (Smagorinsky)

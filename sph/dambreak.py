@@ -25,6 +25,7 @@ import numpy as np
 
 from reference.errors import HydraulicInputError
 from sph.checkpoint import advance, restore
+from sph.closures import closure_named
 from sph.particles import Particles, box_walls, fluid_block, repulsive_box, repulsive_line
 from sph.physics import FLUID
 from sph.resources import ParticleEstimate, check_memory
@@ -125,10 +126,10 @@ class DamBreak:
         return self.t_end if self.t_end is not None else 3.4 * math.sqrt(self.a / (2 * self.g))
 
     def scheme(self) -> Scheme:
-        """The WCSPH scheme of this scene."""
-        sps = self.viscosity == "sps"
+        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.closures`)."""
+        terms = closure_named(self.viscosity, alpha=self.alpha, nu=NU_WATER).terms(0.0)
         return Scheme(dx=self.dx, c0=self.c0, h_over_dx=self.h_over_dx, kernel=self.kernel,
-                      alpha=0.0 if sps else self.alpha, nu0=NU_WATER if sps else 0.0, sps=sps,
+                      alpha=terms.alpha, nu0=terms.nu0, sps=terms.sps,
                       delta=self.delta, cfl=self.cfl, mls_every=self.mls_every,
                       gravity=(0.0, -self.g))
 

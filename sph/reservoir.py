@@ -67,6 +67,7 @@ import numpy as np
 from reference.errors import HydraulicInputError
 from reference.hydraulics import belanger, critical_depth
 from sph.checkpoint import advance, restore
+from sph.closures import closure_named
 from sph.jump_diagnostics import TOE_PERSIST, free_surface, time_statistics
 from sph.particles import Particles, fluid_block
 from sph.physics import FLUID, INACTIVE
@@ -155,6 +156,8 @@ class ReservoirRelease:
         hydrostatic part taken off) (:class:`Scheme`).
     wall_delta : float
         Factor on the density diffusion of fluid-wall pairs (:class:`Scheme`).
+    mls_every : int
+        MLS density filter (the paper's eqs. 13-18) every this many steps; 0: off.
     nu, rho0, g : float
         Kinematic viscosity [m^2/s], density [kg/m^3], gravity [m/s^2].
     """
@@ -179,6 +182,7 @@ class ReservoirRelease:
     wall_viscosity: float = 1.0
     density_diffusion: str = "molteni"
     wall_delta: float = 1.0
+    mls_every: int = 0
     nu: float = NU_WATER
     rho0: float = 1000.0
     g: float = 9.81
@@ -275,10 +279,10 @@ class ReservoirRelease:
         return cols * rows - WALL_LAYERS * (rows - under_gate)
 
     def scheme(self) -> Scheme:
-        """The WCSPH scheme of this scene."""
-        sps = self.viscosity == "sps"
-        return Scheme(dx=self.dx, c0=self.c0, alpha=0.0 if sps else self.alpha,
-                      nu0=self.nu if sps else 0.0, sps=sps, delta=self.delta,
+        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.closures`)."""
+        terms = closure_named(self.viscosity, alpha=self.alpha, nu=self.nu).terms(0.0)
+        return Scheme(dx=self.dx, c0=self.c0, alpha=terms.alpha, nu0=terms.nu0,
+                      sps=terms.sps, delta=self.delta, mls_every=self.mls_every,
                       eps_xsph=self.eps_xsph, cfl=self.cfl,
                       max_density_error=self.max_density_error, rho0=self.rho0,
                       wall_pressure=self.wall_pressure, wall_viscosity=self.wall_viscosity,
@@ -872,7 +876,7 @@ def reservoir_from_case(case: Case, **overrides: Any) -> ReservoirRelease:
         reservoir_length=sc.reservoir.length, depth=sc.reservoir.depth,
         opening=sc.gate.opening, basin_length=sc.channel.length,
         weir_height=sc.control.height, basin_depth=sc.reservoir.basin_depth, dx=case.dx,
-        viscosity=num.viscosity,
+        viscosity=num.viscosity, mls_every=num.mls_every,
         alpha=num.alpha, cfl=num.cfl, nu=sc.fluid.nu, rho0=sc.fluid.rho, g=sc.fluid.g)
     if num.t_end is not None:
         kw["t_end"] = num.t_end

@@ -318,3 +318,17 @@ def test_compare_table1_errors():
     assert r["y2_rel_error_own_belanger"] == pytest.approx(0.2)
     assert r["y2_rel_error_moving_belanger"] == pytest.approx(-0.1)
     assert math.isnan(rows[0]["y2"]) and math.isnan(rows[0]["y2_rel_error_sph1"])
+
+
+def test_the_scenes_closure_and_mls_filter_reach_the_scheme() -> None:
+    """[numerics.sph] viscosity becomes the viscous terms of sph.closures (as in the flume)
+    and mls_every the scheme's filter interval: none is dropped on the way."""
+    from sph.closures import closure_named
+
+    d = load_case(DATA_DIR / "scenes" / "lopez2010.toml").to_dict()
+    for visc in ("sps", "artificial"):
+        d["numerics"]["sph"] |= {"viscosity": visc, "mls_every": 25}
+        r = reservoir_from_case(case_from_dict(d))
+        s = r.scheme()
+        t = closure_named(visc, alpha=r.alpha, nu=r.nu).terms(0.0)
+        assert (s.alpha, s.nu0, s.sps, s.mls_every) == (t.alpha, t.nu0, t.sps, 25)
