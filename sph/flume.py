@@ -46,9 +46,9 @@ from sph import jump_diagnostics as jd
 from sph.checkpoint import advance, restore
 from sph.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
 from sph.open_boundary import OUTLET_DEPTHS, OpenBoundaries, TailwaterController
-from sph.particles import Particles, hydrostatic_density
+from sph.particles import Particles, hydrostatic_density, repulsive_line, repulsive_polyline
 from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW, REPULSIVE
-from sph.repulsive import offset_polyline, wall_line, wall_polyline
+from sph.repulsive import offset_polyline
 from sph.resources import ParticleEstimate, bed_extras, check_memory
 from sph.settle import standoff
 from sph.simulation import Callback, Domain, Scheme, Simulation
@@ -453,32 +453,28 @@ class Flume:
 
         lift = 0.0  # rise of the supercritical stream over its dynamic-wall rows [m]
         standoffs = None
+        zmin = float(np.min(bed_pts[:, 1]))
         if self.boundary == "dynamic":
             bed = polyline_walls(bed_pts, dx, s.rho0, layers=WALL_LAYERS, side=+1,
                                  surface=surface, c0=s.c0, g=self.g)
             # the gate: a plate behind x = 0 from the lip at y1 to the top (fluid downstream)
             gate = polyline_walls(np.array([[0.0, top], [0.0, self.y1_eff]]), dx, s.rho0,
                                   layers=WALL_LAYERS, side=+1)
-            wall_bottom = zmin_bed = float(np.min(bed_pts[:, 1]))
+            bottom = zmin - dx  # the health check's floor: a spacing below the bed's face
         else:
             y_t = max(3, round(self.tailwater_depth / dx)) * dx
             standoffs = (standoff(self.y1_eff, s, threads), standoff(y_t, s, threads))
             lift = max(standoffs[0] - standoffs[1], 0.0)
-            line = offset_polyline(bed_pts, standoffs[1] - 0.5 * dx)
-            bx, by, bnx, bny, spacing = wall_polyline(line, s.repulsive_spacing * dx)
+            bed, spacing = repulsive_polyline(
+                offset_polyline(bed_pts, standoffs[1] - 0.5 * dx), dx, s.rho0,
+                s.repulsive_spacing)
+            s = replace(s, repulsive_spacing=spacing / dx)
             lip = self.y1_eff + lift + 0.5 * dx
             top = lip + math.ceil((top - lip) / spacing) * spacing
-            gx_, gy_, gnx, gny = wall_line(0.0, top, 0.0, lip, spacing)
-            s = replace(s, repulsive_spacing=spacing / dx)
-            bed, gate = (Particles(a, b, np.zeros(a.size), np.zeros(a.size),
-                                   np.full(a.size, s.rho0), np.full(a.size, REPULSIVE, np.int8),
-                                   np.zeros(a.size, np.int64), na, nb)
-                         for a, b, na, nb in ((bx, by, bnx, bny), (gx_, gy_, gnx, gny)))
-            wall_bottom = float(np.min(by))
-            zmin_bed = float(np.min(bed_pts[:, 1]))
+            gate = repulsive_line(0.0, top, 0.0, lip, dx, s.rho0, s.repulsive_spacing)
+            bottom = float(np.min(bed.y)) - dx  # a spacing below the wall line
         # fluid: the lattice from the inlet to the end of the outflow buffer, under the surface
         ncol = round(self.x_end / dx)
-        zmin = zmin_bed
         nrow = math.ceil((top - zmin) / dx)
         gx = (np.arange(ncol) + 0.5) * dx
         gy = zmin + (np.arange(nrow) + 0.5) * dx
@@ -501,7 +497,7 @@ class Flume:
         water = Particles(xx, yy, u, np.zeros(n_f), rho, kind, np.zeros(n_f, np.int64))
         # domain and parking point
         domain = Domain(xmin=x0, xmax=x1, ymin=zmin - (WALL_LAYERS + 1) * dx,
-                        ymax=top + 4.0 * self.tailwater_depth, bottom=wall_bottom - dx)
+                        ymax=top + 4.0 * self.tailwater_depth, bottom=bottom)
         # left of and above the domain by more than the simulation's cell-grid margin (4 h):
         # clamped into the grid's corner cell, which no fluid particle's stencil reaches
         park = (domain.xmin - 8.0 * s.h, domain.ymax + 8.0 * s.h)

@@ -165,6 +165,23 @@ def repulsive_line(x0: float, y0: float, x1: float, y1: float, dx: float, rho0: 
                      np.full(n, REPULSIVE, np.int8), np.arange(n, dtype=np.int64), nx, ny)
 
 
+def repulsive_polyline(points: np.ndarray, dx: float, rho0: float, spacing: float = 0.5,
+                       normal_side: int = +1) -> tuple[Particles, float]:
+    """Repulsive-force wall particles along a polyline at one arc-length spacing.
+
+    :func:`sph.repulsive.wall_polyline` with the largest spacing ``spacing * dx``; returns
+    the particles (density rho0, unused) and the spacing the line got [m], which the scheme's
+    ``repulsive_spacing`` must be set to (over dx).
+    """
+    from sph.repulsive import wall_polyline  # the force kernel's module builds its lines
+
+    x, y, nx, ny, db = wall_polyline(points, spacing * _check_dx(dx), normal_side=normal_side)
+    n = x.shape[0]
+    return Particles(x, y, np.zeros(n), np.zeros(n), np.full(n, rho0),
+                     np.full(n, REPULSIVE, np.int8), np.arange(n, dtype=np.int64), nx,
+                     ny), db
+
+
 def repulsive_box(x0: float, x1: float, y0: float, y1: float, dx: float, rho0: float,
                   spacing: float = 0.5) -> Particles:
     """Repulsive-force wall particles (Monaghan & Kos 1999) of an open-topped box.

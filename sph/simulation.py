@@ -420,9 +420,7 @@ class Simulation:
         if eddy is not None:
             eddy.update(p.x, p.y, rho, p.kind, self.vgrad, s.mass, self.nu_p)
         if self.repulsive:
-            repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
-                             s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
-                             g.ymin, g.cell, g.ncx, g.ncy, self.ax, self.ay)
+            self._add_repulsive(self.ax, self.ay)
         if wall is not None:
             self.drho[wall] = 0.0
         if s.sps:
@@ -449,14 +447,18 @@ class Simulation:
         On the current state with the cell list of the last sort (as :meth:`_rates` uses it);
         times the particle mass, minus its sum is the fluid's load on the walls.
         """
-        p, s, g = self.p, self.s, self.grid
-        ax = np.zeros(p.n)
-        ay = np.zeros(p.n)
+        ax = np.zeros(self.p.n)
+        ay = np.zeros(self.p.n)
         if self.repulsive:
-            repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h,
-                             s.c0, self.domain.period_x, self.search.cell_start, g.xmin,
-                             g.ymin, g.cell, g.ncx, g.ncy, ax, ay)
+            self._add_repulsive(ax, ay)
         return ax, ay
+
+    def _add_repulsive(self, ax: np.ndarray, ay: np.ndarray) -> None:
+        """Add the repulsive walls' force per unit mass to `ax`, `ay` [m/s^2] (in place)."""
+        p, s, g = self.p, self.s, self.grid
+        repulsive_forces(p.x, p.y, p.kind, p.nx, p.ny, s.repulsive_spacing * s.dx, s.h, s.c0,
+                         self.domain.period_x, self.search.cell_start, g.xmin, g.ymin, g.cell,
+                         g.ncx, g.ncy, ax, ay)
 
     def pressure(self) -> np.ndarray:
         """Pressure of every particle [Pa] at the current state."""

@@ -636,7 +636,8 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
     ranges = published_ranges()
     beds: dict[str, Any] = {}
     for bed in BEDS:
-        bed_params = params | {"start_tailwater": _start(bed, start_tailwater)}
+        bed_params = params | {"start_tailwater": start_tailwater_for(bed,
+                                                                      start_tailwater)}
         if bed == "smooth" and params_match(smooth, bed_params):
             beds[bed] = from_sph_default(smooth)  # type: ignore[arg-type]
             say("corrugated: smooth bed = the sph_default result (not run again)")
@@ -652,7 +653,8 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
             for bed in BEDS:
                 say(f"corrugated ladder: {bed}, F1 = {f1:g} ...")
                 rec = run_bed(bed, f1=float(f1), fields=False, threads=threads,
-                              viscosity=viscosity, start_tailwater=_start(bed, start_tailwater),
+                              viscosity=viscosity,
+                              start_tailwater=start_tailwater_for(bed, start_tailwater),
                               progress=progress(f"{bed} F1 {f1:g}") if progress else None,
                               **lp)
                 rows.append(ladder_row(rec))
@@ -661,7 +663,7 @@ def corrugated_suite(particles_per_y1: float = 5.0, t_end: float = 3.0, average:
             "findings": ranges, "ladder": rows, "total_wall_time_s": time.perf_counter() - t0}
 
 
-def _start(bed: str, start_tailwater: float) -> float:
+def start_tailwater_for(bed: str, start_tailwater: float) -> float:
     """The controller's first tailwater over Belanger's y2 for `bed`: Belanger's own on the
     smooth bed, whose frictionless jump needs about that (started at 0.8 the smooth jump was
     swept to 2.1 m and the loop overshot to 0.59 m within 6 s, docs/flume.md);

@@ -68,7 +68,7 @@ def paper_configuration_suite(corrugated: Mapping[str, Any], threads: int | None
             bed, particles_per_y1=p["particles_per_y1"], t_end=p["t_end"],
             average=p["average"], fields=True, threads=threads,
             progress=progress(f"paper {bed}") if progress else None,
-            start_tailwater=cs._start(bed, p.get("start_tailwater", 1.0)),
+            start_tailwater=cs.start_tailwater_for(bed, p.get("start_tailwater", 1.0)),
             **PAPER_CONFIGURATION)  # type: ignore[arg-type]
         say(f"paper configuration: {bed} done in {beds[bed]['total_wall_time_s']:.0f} s")
     return {"params": {k: p[k] for k in ("particles_per_y1", "t_end", "average")}

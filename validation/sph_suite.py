@@ -15,6 +15,7 @@ import numpy as np
 from sph.dambreak import DamBreak, run_dambreak
 from sph.tank import HydrostaticTank, run_tank
 from validation.datasets import load
+from validation.defaults import PAPER_CONFIGURATION
 
 
 def martin_moyce_front() -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -49,10 +50,10 @@ def front_error(front: list[tuple[float, float]] | list[list[float]], a: float,
 
 # the dam break's wall configurations: dynamic walls; repulsive walls with the artificial
 # viscosity; and the source paper's combination, repulsive walls with SPS and the MLS filter
-# (validation.defaults.PAPER_CONFIGURATION's interval)
+# (validation.defaults.PAPER_CONFIGURATION)
 WALLS = {"dynamic": {"boundary": "dynamic"},
          "repulsive": {"boundary": "repulsive"},
-         "repulsive, SPS, MLS": {"boundary": "repulsive", "viscosity": "sps", "mls_every": 30}}
+         "repulsive, SPS, MLS": dict(PAPER_CONFIGURATION)}
 
 
 def dambreak(dx_over_a: tuple[float, ...] = (1 / 20, 1 / 40), a: float = 1.0,

@@ -1,4 +1,4 @@
-"""Checkpoints and resume (sph.checkpoint; issue 6): a run stopped by a signal or killed with
+"""Checkpoints and resume (sph.checkpoint): a run stopped by a signal or killed with
 SIGKILL continues from its last checkpoint to the same result, bitwise, as an uninterrupted run
 with the same thread count (the step is deterministic: gather-only pair loops; docs/sph.md).
 Also: a checkpoint that cannot be trusted is refused with one line, and a failed run's last

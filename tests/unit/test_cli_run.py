@@ -68,7 +68,7 @@ def test_run_sph_contract_and_files(capsys, tmp_path):
     # particles are conserved by the recycling: the bookkeeping error is exactly zero
     assert res["mass_balance_error"] == 0.0
     assert res["n_particles"] > 1000 and res["n_steps"] > 100
-    # the energy figures are consistent with each other (issue: E1 - E2 equals the loss)
+    # the energy figures are consistent with each other (E1 - E2 equals the loss)
     if res["E1"] is not None and res["E2"] is not None:
         assert res["EL_over_E1"] == pytest.approx(1.0 - res["E2"] / res["E1"], abs=0.05)
     for name in ("summary_sph.json", "series.csv", "profile.csv", "fields.nc", "jump.png",

@@ -298,8 +298,9 @@ def test_the_controller_starts_below_belanger_on_corrugated_beds_only() -> None:
     from validation.defaults import CORRUGATED_START_TAILWATER
 
     assert 0.0 < CORRUGATED_START_TAILWATER < 1.0
-    assert cs._start("smooth", CORRUGATED_START_TAILWATER) == 1.0
-    assert cs._start("triangular", CORRUGATED_START_TAILWATER) == CORRUGATED_START_TAILWATER
+    assert cs.start_tailwater_for("smooth", CORRUGATED_START_TAILWATER) == 1.0
+    assert (cs.start_tailwater_for("triangular", CORRUGATED_START_TAILWATER)
+            == CORRUGATED_START_TAILWATER)
     _, fl = cs._flume("sinusoidal", 5, "mixing_length", start_tailwater=0.8)
     _, plain = cs._flume("sinusoidal", 5, "mixing_length")
     assert fl.tailwater_depth == pytest.approx(0.8 * plain.tailwater_depth, rel=1e-12)
