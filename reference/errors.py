@@ -11,3 +11,7 @@ class HydraulicInputError(ValueError):
 
 class SolverError(RuntimeError):
     """A numerical run that failed (no steady state, blow-up); the message says what to change."""
+
+
+class OutputError(RuntimeError):
+    """Results that cannot be written where asked (not a folder, not writable, disk full)."""

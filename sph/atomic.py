@@ -3,9 +3,9 @@
 Every writer goes to a temporary file in the destination's folder (same file system, so the
 rename is atomic), flushes it to disk (``os.fsync``) and then renames it over the destination
 (``os.replace``). A writer that raises leaves the destination as it was and removes its
-temporary file. Only a process killed mid-write (SIGKILL, power loss) can leave a temporary
-file behind; its name starts with a dot and contains ``.tmp-``, so it is never mistaken for a
-result.
+temporary file; an ``OSError`` it raises names the destination (``filename``). Only a
+process killed mid-write (SIGKILL, power loss) can leave a temporary file behind; its name
+starts with a dot and contains ``.tmp-``, so it is never mistaken for a result.
 
 Used by sph (VTU snapshots) and validation (summaries, CSV, NetCDF, figures, the report).
 
@@ -72,6 +72,13 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+def _name(exc: OSError, dest: Path) -> None:
+    """Name the destination in an error raised without a file name (a ``write`` on a full
+    disk), so that the message says which result could not be written."""
+    if exc.filename is None:
+        exc.filename = str(dest)
+
+
 def _commit(tmp: Path, path: Path) -> None:
     os.replace(tmp, path)
     _fsync_dir(path.parent)
@@ -106,6 +113,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         yield tmp
         _fsync_file(tmp)  # FileNotFoundError if the writer wrote nothing: not a success
         _commit(tmp, dest)
+    except OSError as exc:
+        _name(exc, dest)
+        raise
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
@@ -145,6 +155,9 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
             fh.flush()
             os.fsync(fh.fileno())
         _commit(tmp, dest)
+    except OSError as exc:
+        _name(exc, dest)
+        raise
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()

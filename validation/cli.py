@@ -22,9 +22,10 @@ import time
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import HydraulicInputError, OutputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from sph.checkpoint import RunInterrupted
+from validation.output_folder import check_output_folder, output_error
 
 EXIT_ERROR = 2
 
@@ -618,14 +619,29 @@ def main(argv: Sequence[str] | None = None) -> int:
             manifest.finish(status, getattr(args, "error_message", None))
 
 
+def _out_folder(args: argparse.Namespace) -> str | None:
+    """The folder the command writes into: --out, or the --resume folder without it."""
+    if getattr(args, "command", None) not in ("run", "compare", "dambreak", "sweep", "report"):
+        return None
+    return getattr(args, "out", None) or getattr(args, "resume", None)
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     """Run the subcommand; errors become one line on stderr and an exit status."""
     try:
         check_ranges(args)
         if getattr(args, "profile", False) and args.method != "swe1d":
             raise HydraulicInputError("--profile needs --method swe1d")
-        return int(args.func(args))
-    except (HydraulicInputError, SolverError) as exc:
+        out = _out_folder(args)
+        if out is not None:
+            check_output_folder(out)
+        try:
+            return int(args.func(args))
+        except BrokenPipeError:
+            raise
+        except OSError as exc:  # a write failed (disk full, folder gone read-only)
+            raise output_error(exc, out) from exc
+    except (HydraulicInputError, SolverError, OutputError) as exc:
         args.error_message = " ".join(str(exc).splitlines())  # one line; for the manifest too
         sys.stderr.write(f"hjump: error: {args.error_message}\n")
         return EXIT_ERROR

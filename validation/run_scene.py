@@ -26,6 +26,7 @@ from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import belanger
 from reference.scene import Case
 from sph.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
+from validation.output_folder import check_free_space, sph_output_bytes
 
 METHODS = ("belanger", "swe1d", "sph")
 
@@ -113,6 +114,14 @@ def _checkpointer(case: Case, kind: str, out_dir: str | Path | None,
     return ck
 
 
+def _check_room(out_dir: str | Path, n_particles: float, t_end: float,
+                snapshot_every: float | None, checkpoint: dict[str, float | None] | None,
+                ) -> None:
+    """Refuse an SPH run whose snapshots and checkpoints would not fit in `out_dir`."""
+    check_free_space(out_dir, sph_output_bytes(n_particles, t_end, snapshot_every,
+                                               checkpoint is not None))
+
+
 def solver_error(exc: Exception, out_dir: str | Path | None) -> SolverError:
     """The SolverError of a failed SPH run; its last state saved under `out_dir`."""
     state = getattr(exc, "state", None)
@@ -136,7 +145,7 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     """
     if case.scene.reservoir is not None:
         return run_sph_reservoir(case, out_dir, progress, checkpoint, resume)
-    from sph.flume import flume_from_case, run_flume
+    from sph.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
     from sph.output import SnapshotWriter
     from sph.simulation import SimulationError
 
@@ -145,6 +154,9 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     flume = flume_from_case(case)
     snaps = None
     if out_dir is not None:
+        scale = math.sqrt(flume.y1 / flume.g)  # run_flume's default times
+        _check_room(out_dir, flume.particle_estimate().total, num.t_end or 100.0 * scale,
+                    num.output_every or 10 * SAMPLE_EVERY_Y1 * scale, checkpoint)
         snaps = SnapshotWriter(out_dir, "particles")
     try:
         res = run_flume(flume, t_end=num.t_end, average=num.average, threads=num.threads,
@@ -179,6 +191,9 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
 
     t0 = time.perf_counter()
     release = reservoir_from_case(case)
+    if out_dir is not None:
+        _check_room(out_dir, release.particle_estimate().total, release.t_end,
+                    release.output_every, checkpoint)
     snaps = SnapshotWriter(out_dir, "particles") if out_dir is not None else None
     try:
         res = run_reservoir(release, threads=case.sph.threads, progress=progress,
