@@ -116,6 +116,14 @@ def reference_values(case: Case) -> dict[str, dict[str, Any]]:
     return out
 
 
+def relative_error(value: float | None, reference: float | None) -> float | None:
+    """``value / reference - 1``, or None where either is missing or not finite or the
+    reference is zero: the one relative difference of the comparisons and the suites."""
+    ok = (value is not None and reference is not None and math.isfinite(value)
+          and math.isfinite(reference) and reference != 0)
+    return value / reference - 1.0 if ok else None
+
+
 def differences(res: dict[str, Any], refs: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """``{quantity: {abs, rel, reference}}`` of one method's answer `res` against `refs`
     (:func:`reference_values`), for every quantity both have (``rel`` None for a zero

@@ -377,18 +377,23 @@ def _record(bed: str, scene: str, f1: float, flume: Any, params: Mapping[str, An
 def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None = None,
            start_tailwater: float = 1.0, boundary: str = "dynamic",
            mls_every: int = 0) -> tuple[Any, Any]:
+    """The case of a bed's scene with the suite's numerics (fixed runs) and its flume: the
+    inflow speed of ``f1`` and the controller's first tailwater are the flume's, not the
+    scene's."""
     from reference.scene import load_case
     from sph.flume import flume_from_case
+    from validation.run_scene import with_sph_numerics
 
     path = SCENES_DIR / f"{bed}_f4.toml"
     if bed not in BEDS:
         from reference.errors import HydraulicInputError
 
         raise HydraulicInputError(f"bed {bed!r} must be one of {', '.join(BEDS)}")
-    case = load_case(path)
+    case = with_sph_numerics(load_case(path), particles_per_y1=particles_per_y1,
+                             viscosity=viscosity, boundary=boundary, mls_every=mls_every,
+                             stop="fixed")
     sc = case.scene
-    kw: dict[str, Any] = {"dx": sc.y1 / particles_per_y1, "viscosity": viscosity,
-                          "boundary": boundary, "mls_every": mls_every}
+    kw: dict[str, Any] = {}
     if f1 is not None:
         kw["v1"] = f1 * math.sqrt(sc.fluid.g * sc.y1)
     flume = flume_from_case(case, **kw)
@@ -444,15 +449,15 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
         ``total_wall_time_s``; a run the health check stopped (or one the flume refused
         during the run): ``{"bed", ..., "error": message}``.
     """
-    from reference.errors import HydraulicInputError
-    from sph.flume import run_flume
-    from sph.simulation import SimulationError
+    from reference.errors import HydraulicInputError, SolverError
+    from validation.run_scene import run_sph_flume, with_sph_numerics
 
     if not (_finite(t_end, average) and 0 < average < t_end):
         raise HydraulicInputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
                                   f"t_end ({t_end!r} s)")
     case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater, boundary,
                          mls_every)
+    case = with_sph_numerics(case, t_end=t_end, average=average, threads=threads)
     sc = case.scene
     f1_nom = float(f1) if f1 is not None else float(sc.froude)
     params = {"particles_per_y1": particles_per_y1, "t_end": t_end, "average": average,
@@ -464,9 +469,8 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     if fields:
         probe, kw = vorticity_probe(flume, t_end, average)
     try:
-        res = run_flume(flume, t_end=t_end, average=average, threads=threads,
-                        progress=progress, **kw)
-    except (SimulationError, HydraulicInputError) as exc:  # one failed run, not the suite
+        res = run_sph_flume(case, flume, progress=progress, **kw).result
+    except (SolverError, HydraulicInputError) as exc:  # one failed run, not the suite
         return {"bed": bed, "scene": sc.name, "F1_nominal": f1_nom, **params,
                 "error": str(exc), "total_wall_time_s": time.perf_counter() - t0}
     vort = probe.result(res.fields) if probe is not None else None

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from sph.atomic import atomic_savefig
+from validation.compare import relative_error
 from validation.datasets import DATA_DIR
 from validation.defaults import FLUME_VISCOSITY
 
@@ -125,21 +126,21 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
         ``error`` (the health check's message, or why the measurement failed) and
         ``wall_time_s`` for a failed run.
     """
-    from reference.errors import HydraulicInputError
-    from sph.flume import flume_from_case, run_flume
-    from sph.simulation import SimulationError
+    from reference.errors import HydraulicInputError, SolverError
+    from sph.flume import flume_from_case
+    from validation.run_scene import run_sph_flume, with_sph_numerics
 
-    case = froude_case(f1)
+    case = with_sph_numerics(froude_case(f1), particles_per_y1=particles_per_y1,
+                             viscosity=FLUME_VISCOSITY, t_end=t_end, average=average,
+                             threads=threads, stop="fixed")
     sc = case.scene
-    flume = flume_from_case(case, dx=sc.inflow.y1 / particles_per_y1,
-                            viscosity=FLUME_VISCOSITY)
+    flume = flume_from_case(case)
     base = {"scene": sc.name, "dx": flume.dx, "particles_per_y1": particles_per_y1,
             "t_end": t_end, "average": average, "viscosity": FLUME_VISCOSITY, "c0": flume.c0}
     t0 = time.perf_counter()
     try:
-        res = run_flume(flume, t_end=t_end, average=average, threads=threads,
-                        progress=progress)
-    except SimulationError as exc:
+        res = run_sph_flume(case, flume, progress=progress).result
+    except SolverError as exc:
         return base | {"error": str(exc), "wall_time_s": time.perf_counter() - t0}
     except HydraulicInputError as exc:
         # measured at F1 = 8, 5 per y1, 3 s: the run finished, the jump drowned at the gate
@@ -165,11 +166,6 @@ def run_swe1d_point(f1: float) -> dict[str, Any]:
         return run_case(froude_case(f1), "swe1d")
     except (HydraulicInputError, SolverError) as exc:
         return {"error": str(exc)}
-
-
-def _rel(a: float | None, b: float | None) -> float | None:
-    ok = a is not None and b is not None and math.isfinite(a) and math.isfinite(b) and b != 0
-    return a / b - 1.0 if ok else None
 
 
 def _sub(a: float | None, b: float | None) -> float | None:
@@ -237,8 +233,8 @@ def froude_row(f1: float, sph: Mapping[str, Any] | None, swe1d: Mapping[str, Any
                     f"toe at {toe:.2f} m for a {target:g} m target: the jump sits at the gate "
                     "(drowned), so the 'measured inflow' is read inside the roller and the "
                     "errors against it mean nothing")
-            row |= {"sph_y2_error_measured": _rel(s.get("y2"), s.get("y2_belanger")),
-                    "sph_y2_error_nominal": _rel(s.get("y2"), b.y2),
+            row |= {"sph_y2_error_measured": relative_error(s.get("y2"), s.get("y2_belanger")),
+                    "sph_y2_error_nominal": relative_error(s.get("y2"), b.y2),
                     "sph_EL_error_measured": _sub(s.get("EL_over_E1"),
                                                   s.get("EL_over_E1_belanger")),
                     "sph_EL_error_nominal": _sub(s.get("EL_over_E1"), b.EL_over_E1)}
@@ -249,7 +245,7 @@ def froude_row(f1: float, sph: Mapping[str, Any] | None, swe1d: Mapping[str, Any
     else:
         row |= {"swe1d_status": "ok", "swe1d_y2": swe1d.get("y2"),
                 "swe1d_EL_over_E1": swe1d.get("EL_over_E1"),
-                "swe1d_y2_error": _rel(swe1d.get("y2"), b.y2),
+                "swe1d_y2_error": relative_error(swe1d.get("y2"), b.y2),
                 "swe1d_EL_error": _sub(swe1d.get("EL_over_E1"), b.EL_over_E1),
                 "swe1d_wall_time_s": swe1d.get("wall_time_s")}
     return row

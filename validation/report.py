@@ -146,33 +146,31 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
         each; ``scene``, ``case_key``. A run the health check stopped gives ``{"error":
         message, ...}`` instead of the measurements.
     """
+    from reference.errors import SolverError
     from reference.scene import load_case
-    from sph.flume import flume_from_case, run_flume
-    from sph.simulation import SimulationError
+    from sph.flume import flume_from_case
+    from validation.compare import relative_error as rel
+    from validation.run_scene import run_sph_flume, with_sph_numerics
 
-    case = load_case(SPH_DEFAULT_SCENE)
+    case = with_sph_numerics(load_case(SPH_DEFAULT_SCENE), particles_per_y1=particles_per_y1,
+                             viscosity=viscosity, t_end=t_end, average=average,
+                             threads=threads, stop="fixed")
     sc = case.scene
-    flume = flume_from_case(case, dx=sc.y1 / particles_per_y1, viscosity=viscosity)
+    flume = flume_from_case(case)
     base = {"scene": sc.name, "case_key": case.key(), "dx": flume.dx,
             "particles_per_y1": particles_per_y1, "t_end": t_end, "average": average,
             "viscosity": viscosity}
     t0 = time.perf_counter()
-    try:
-        probe, kw = None, {}
-        if fields:
-            from validation.corrugated_suite import vorticity_probe
+    probe, kw = None, {}
+    if fields:
+        from validation.corrugated_suite import vorticity_probe
 
-            probe, kw = vorticity_probe(flume, t_end, average)
-        res = run_flume(flume, t_end=t_end, average=average, threads=threads,
-                        progress=progress, **kw)
-    except SimulationError as exc:
+        probe, kw = vorticity_probe(flume, t_end, average)
+    try:
+        res = run_sph_flume(case, flume, progress=progress, **kw).result
+    except SolverError as exc:
         return base | {"error": str(exc), "wall_time_s": time.perf_counter() - t0}
     s = dict(res.summary)
-
-    def rel(a: Any, b: Any) -> float | None:
-        ok = a is not None and b and math.isfinite(a) and math.isfinite(b)
-        return a / b - 1.0 if ok else None
-
     s.update({
         "y1_injected": flume.y1_eff, "F1_nominal": sc.froude, "target_toe": flume.toe,
         "y2_belanger_nominal": sc.y2_belanger,

@@ -17,6 +17,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -132,11 +133,126 @@ def solver_error(exc: Exception, out_dir: str | Path | None) -> SolverError:
     return SolverError(str(exc))
 
 
+@dataclass(frozen=True)
+class SphRun:
+    """One SPH flume run of :func:`run_sph_flume`.
+
+    Attributes
+    ----------
+    case : reference.scene.Case
+        The case that ran (its ``[numerics.sph]`` gave resolution, closure and times).
+    flume : sph.flume.Flume
+        The flume that ran.
+    result : sph.flume.FlumeRun
+        Its series, time-mean profile, summary and final fields.
+    wall_time_s : float
+        Wall time of the build and the run [s].
+    """
+
+    case: Case
+    flume: Any
+    result: Any
+    wall_time_s: float
+
+
+def with_sph_numerics(case: Case, **changes: Any) -> Case:
+    """The case with its ``[numerics.sph]`` changed, checked as a scene's own would be.
+
+    ``particles_per_y1`` replaces a scene's ``dx`` (and ``dx`` a ``particles_per_y1``).
+
+    Raises
+    ------
+    HydraulicInputError
+        For a value the scene file would refuse (:class:`reference.scene.SphNumerics`).
+    """
+    from dataclasses import replace
+
+    if "particles_per_y1" in changes:
+        changes.setdefault("dx", None)
+    elif "dx" in changes:
+        changes.setdefault("particles_per_y1", None)
+    return replace(case, sph=replace(case.sph, **changes))
+
+
+def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None = None,
+                  progress: Callable[..., None] | None = None,
+                  checkpoint: dict[str, float | None] | None = None,
+                  resume: str | Path | None = None,
+                  snapshots: Callable[[Any], None] | None = None,
+                  snapshot_every: float | None = None,
+                  fields: bool | None = None) -> SphRun:
+    """Run the SPH flume of a case: the one path of the CLI, the report and every suite.
+
+    Resolution, closure, walls, times, the stopping rule and threads come from the case's
+    ``[numerics.sph]`` (:func:`with_sph_numerics` changes them).
+
+    Parameters
+    ----------
+    case : reference.scene.Case
+        A scene with an ``[inflow]``.
+    flume : sph.flume.Flume, optional
+        The flume to run (default ``sph.flume.flume_from_case(case)``); a caller that
+        changes what the scene does not hold (the inflow speed of a Froude ladder, the
+        controller's first tailwater) passes it.
+    out_dir : str or Path, optional
+        Checked for room first (:mod:`validation.output_folder`); VTU snapshots every
+        ``output_every`` (unless `snapshots` is given), checkpoints on `checkpoint`'s
+        schedule and the state of a failed run go there.
+    progress : callable, optional
+        progress(t, t_end, n_steps, wall_s).
+    checkpoint : dict, optional
+        Checkpoint schedule (keys every_t, every_wall [s]); needs `out_dir`.
+    resume : str or Path, optional
+        A folder whose checkpoint the run continues.
+    snapshots, snapshot_every
+        A callback fn(sim) and its interval [s] instead of the VTU writer (a probe).
+    fields : bool, optional
+        Keep the final fields (default: with `out_dir`).
+
+    Returns
+    -------
+    SphRun
+
+    Raises
+    ------
+    SolverError
+        The health check stopped the run (its message; with `out_dir` the last state is
+        saved there).
+    HydraulicInputError
+        For a case or settings the flume refuses.
+    OutputError
+        Too little room in `out_dir`.
+    """
+    from sph.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
+    from sph.output import SnapshotWriter
+    from sph.simulation import SimulationError
+
+    t0 = time.perf_counter()
+    num = case.sph
+    if flume is None:
+        flume = flume_from_case(case)
+    if out_dir is not None:
+        scale = math.sqrt(flume.y1 / flume.g)  # run_flume's default times
+        _check_room(out_dir, flume.particle_estimate().total, num.t_end or 100.0 * scale,
+                    num.output_every or 10 * SAMPLE_EVERY_Y1 * scale, checkpoint)
+        if snapshots is None:
+            snapshots, snapshot_every = SnapshotWriter(out_dir, "particles"), num.output_every
+    try:
+        res = run_flume(flume, t_end=num.t_end, average=num.average, threads=num.threads,
+                        progress=progress, snapshots=snapshots, snapshot_every=snapshot_every,
+                        fields=out_dir is not None if fields is None else fields,
+                        checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
+                        resume=resume, steady=num.stop == "steady")
+    except SimulationError as exc:
+        raise solver_error(exc, out_dir) from exc
+    return SphRun(case, flume, res, time.perf_counter() - t0)
+
+
 def run_sph(case: Case, out_dir: str | Path | None = None,
             progress: Callable[..., None] | None = None,
             checkpoint: dict[str, float | None] | None = None,
             resume: str | Path | None = None) -> dict[str, Any]:
-    """The SPH flume of the scene, measured; files under `out_dir` when given.
+    """The SPH flume of the scene (:func:`run_sph_flume`), measured; files under `out_dir`.
 
     A scene with a ``[reservoir]`` runs the reservoir release instead (:func:`run_sph_reservoir`).
     `checkpoint` (a schedule: keys every_t, every_wall [s], None = off) writes checkpoints into
@@ -145,31 +261,12 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     """
     if case.scene.reservoir is not None:
         return run_sph_reservoir(case, out_dir, progress, checkpoint, resume)
-    from sph.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
-    from sph.output import SnapshotWriter
-    from sph.simulation import SimulationError
-
-    t0 = time.perf_counter()
-    num = case.sph
-    flume = flume_from_case(case)
-    snaps = None
+    run = run_sph_flume(case, out_dir=out_dir, progress=progress, checkpoint=checkpoint,
+                        resume=resume)
+    out = {**_common(case), "method": "sph", **run.result.summary}
+    out["wall_time_s"] = run.wall_time_s
     if out_dir is not None:
-        scale = math.sqrt(flume.y1 / flume.g)  # run_flume's default times
-        _check_room(out_dir, flume.particle_estimate().total, num.t_end or 100.0 * scale,
-                    num.output_every or 10 * SAMPLE_EVERY_Y1 * scale, checkpoint)
-        snaps = SnapshotWriter(out_dir, "particles")
-    try:
-        res = run_flume(flume, t_end=num.t_end, average=num.average, threads=num.threads,
-                        progress=progress, snapshots=snaps, snapshot_every=num.output_every,
-                        fields=out_dir is not None,
-                        checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
-                        resume=resume, steady=num.stop == "steady")
-    except SimulationError as exc:
-        raise solver_error(exc, out_dir) from exc
-    out = {**_common(case), "method": "sph", **res.summary}
-    out["wall_time_s"] = time.perf_counter() - t0
-    if out_dir is not None:
-        _write_sph_files(Path(out_dir), res, out)
+        _write_sph_files(Path(out_dir), run.result, out)
     return out
 
 

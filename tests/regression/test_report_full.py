@@ -5,7 +5,7 @@ add are written, so a full report does not fail at its end after hours of runs.
 
 The suites shared with the quick report are those of the tiny quick plan and are read from the
 tiny quick report's cache (built once per session by tests/regression/tiny_report.py), so this
-costs the full-only runs only: the corrugated suite at 3 particles per y1 for 0.4 s with a
+costs the full-only runs only: the corrugated suite at 5 particles per y1 for 0.12 s with a
 one-point ladder (and the paper's configuration at its settings), the tank at dx = 0.0625 m
 (2 s, both wall methods), the dam break at a/10 (dynamic, repulsive, repulsive with SPS and
 MLS).
@@ -23,14 +23,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from tiny_report import tiny_quick_plan, tiny_quick_report
+from tiny_report import TINY_QUICK, tiny_quick_plan, tiny_quick_report
 
 from validation import report as rp
 
 # the full-only parts at sizes that run in seconds (results not judged: the files are)
-TINY_CORRUGATED = {"particles_per_y1": 3, "t_end": 0.4, "average": 0.2,
-                   "ladder": {"F1": [4.0], "particles_per_y1": 3, "t_end": 0.4,
-                              "average": 0.2}}
+TINY_CORRUGATED = TINY_QUICK["corrugated"] | {"ladder": {"F1": [4.0]} | TINY_QUICK["corrugated"]}
 # both wall methods at the coarsest sizes their scenes accept: the tank at 8 rows, the dam
 # break at a/10 (and its repulsive configurations at a/10)
 TINY = {"sph_dambreak": {"dx_over_a": [0.1], "repulsive_dx_over_a": [0.1]},

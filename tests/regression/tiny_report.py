@@ -32,6 +32,9 @@ QUICK_SIZE = {"default_case", "lake_at_rest", "compare_default", "swe1d_stabilit
 # per suite: the parameters that replace the quick plan's (merged over them, so the keys the
 # suite's function takes stay the same)
 TINY_SPH = {"particles_per_y1": 3, "t_end": 0.4, "average": 0.2}
+# the corrugated scenes refuse fewer than 3 particles per wavelength (dx <= 0.024 m at
+# s = 0.072 m, reference.scene): 5 per y1, the coarsest round figure they accept, for less time
+TINY_CORRUGATED = {"particles_per_y1": 5, "t_end": 0.12, "average": 0.06}
 TINY_QUICK: dict[str, dict[str, Any]] = {
     "stoker": {"cells": [50, 100]},
     "stoker_plain_maccormack": {"cells": [50, 100]},
@@ -47,7 +50,7 @@ TINY_QUICK: dict[str, dict[str, Any]] = {
     # the SPH point is sph_default's (3 per y1, reused: the flume refuses fewer than 3 per y1)
     "accuracy_speed": {"particles_per_y1": [3.0], "t_end": 0.4, "average": 0.2,
                        "cells": [50, 100], "clawpack_cells": [50]},
-    "corrugated": TINY_SPH,
+    "corrugated": TINY_CORRUGATED,
     # no Table 1 time (5, 10, 15, 20 s) reached, no profile chart: the rows "not reached"
     "lopez": {"dx": 0.5, "t_end": 0.5},
 }
