@@ -44,6 +44,8 @@ from typing import Any
 
 import numpy as np
 
+from reference.measurement import first_rise
+
 __all__ = ["pyclaw_available", "run_pyclaw_jump"]
 
 _INSTALL_HINT = "PyClaw (clawpack) is not installed: pip install 'hjump[clawpack]' (needs gfortran)"
@@ -128,31 +130,6 @@ def _quiet_pyclaw_logging() -> None:
                 handlers[i] = logging.NullHandler()
             elif isinstance(handler, logging.StreamHandler):
                 handler.setLevel(logging.WARNING)
-
-
-def _toe_position(x: np.ndarray, h: np.ndarray, level: float) -> float:
-    """Locate the first upstream-to-downstream crossing of ``h = level``.
-
-    Parameters
-    ----------
-    x : numpy.ndarray
-        Cell-centre coordinates, m, increasing.
-    h : numpy.ndarray
-        Depths at the cell centres, m.
-    level : float
-        Depth whose crossing marks the toe, m.
-
-    Returns
-    -------
-    float
-        Linearly interpolated crossing position, m; ``nan`` if ``h`` never
-        rises through ``level``.
-    """
-    above = np.flatnonzero((h[:-1] < level) & (h[1:] >= level))
-    if above.size == 0:
-        return math.nan
-    i = int(above[0])
-    return float(x[i] + (level - h[i]) * (x[i + 1] - x[i]) / (h[i + 1] - h[i]))
 
 
 def run_pyclaw_jump(y1: float, v1: float, y2: float, length: float = 10.0, cells: int = 400,
@@ -306,7 +283,7 @@ def run_pyclaw_jump(y1: float, v1: float, y2: float, length: float = 10.0, cells
         "wall_time_s": wall,
         "cell_updates_per_s": cell_updates / wall if wall > 0.0 else math.inf,
         "cfl_max_seen": float(status["cflmax"]),
-        "x_toe": _toe_position(x, h, 0.5 * (y1 + y2)),
+        "x_toe": first_rise(x, h, 0.5 * (y1 + y2), persist=1),
         "y2_num": float(np.median(tail)),
         "steady_residual": float(np.max(np.abs(h - h_prev))) if window else math.nan,
         "stop": "t_end",

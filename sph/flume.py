@@ -32,6 +32,7 @@ import numpy as np
 from scipy.interpolate import griddata
 from scipy.ndimage import median_filter
 
+from reference import measurement as jm
 from reference.bed import SHAPES
 from reference.errors import HydraulicInputError
 from reference.hydraulics import (
@@ -371,8 +372,8 @@ class Flume:
         y_down = self.tailwater_depth  # the 1D jump is Belanger's; the outlet holds y_t
         lr = float(roller_length(self.y1_eff, self.froude))
         # shifted so that the toe the probes measure (the depth crossing y1 + f (y2 - y1),
-        # f = jd.TOE_FRACTION) starts at x_toe: the controller then starts without an error
-        s0 = math.acos(1.0 - 2.0 * jd.TOE_FRACTION) / math.pi
+        # f = jm.TOE_FRACTION) starts at x_toe: the controller then starts without an error
+        s0 = math.acos(1.0 - 2.0 * jm.TOE_FRACTION) / math.pi
         s = np.clip((x - sol.x_toe) / lr + s0, 0.0, 1.0)
         return x, y_up + (y_down - y_up) * 0.5 * (1.0 - np.cos(np.pi * s))
 
@@ -607,7 +608,7 @@ class FlumeProbe:
         self.average_from = math.inf
         # the rise must last one y1 (not TOE_PERSIST = 3 columns): at 10 particles per y1 a
         # blob of roller water falling back onto the jet met 3 columns and read as the toe
-        self.persist = max(jd.TOE_PERSIST, round(fl.y1_eff / fl.dx))
+        self.persist = max(jm.TOE_PERSIST, round(fl.y1_eff / fl.dx))
         self.depths: list[np.ndarray] = []  # clear-water depth per column, every sample
         self.xc = 0.5 * (self.edges[:-1] + self.edges[1:])  # column centres [m]
         # mean bed level of each column (0 on the smooth bed, below 0 over corrugations)
@@ -638,7 +639,7 @@ class FlumeProbe:
         # toe read further upstream, and the loop ran away
         xc, dvol = self.volume_depth(sim)
         pres = sim.pressure()  # for the section's momentum and the window's flux sums
-        loc = jd.locate_jump(xc, dvol, fl.y1_eff, fl.tailwater_depth, persist=self.persist)
+        loc = jm.locate_jump(xc, dvol, fl.y1_eff, fl.tailwater_depth, persist=self.persist)
         self.depths.append(dvol)  # a new array each sample (volume_depth)
         flow = jd.section_flow(p.x, p.y, p.u, p.kind, sim.s.mass, self.x2, fl.dx, fl.bed_z,
                                rho=p.rho, width=fl.y2_belanger, datum=0.0, h=sim.s.h)
@@ -1013,11 +1014,11 @@ def final_fields(sim: Simulation, flume: Flume, setup: FlumeSetup) -> dict[str, 
 
 JUMP_LENGTH_DEFINITION = (
     "time-averaged surface: from the mean toe to the first x from which the window-mean "
-    f"surface stays within {100 * jd.LEVEL_BAND:g} % of y2 with |slope| <= {jd.LEVEL_SLOPE:g} "
-    f"(least squares over {jd.LEVEL_BASE_Y2:g} y2) up to the y2 section")
+    f"surface stays within {100 * jm.LEVEL_BAND:g} % of y2 with |slope| <= {jm.LEVEL_SLOPE:g} "
+    f"(least squares over {jm.LEVEL_BASE_Y2:g} y2) up to the y2 section")
 RISE_LENGTH_DEFINITION = (
     "time-averaged surface: from the mean toe to the first x where the window-mean depth "
-    f"reaches {100 * (1 - jd.LEVEL_BAND):g} % of its largest value downstream of the toe "
+    f"reaches {100 * (1 - jm.LEVEL_BAND):g} % of its largest value downstream of the toe "
     "(the end of the rise; it needs no level tail, which a corrugated bed's drag does not "
     "leave)")
 ROLLER_LENGTH_DEFINITION = (
@@ -1083,13 +1084,13 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float, t1: float,
                 "y2_momentum", "beta2", "M2", "M1", "bed_force"):
         if key not in series:  # a run restored from a checkpoint older than the measure
             continue
-        st = jd.time_statistics(t, series[key], t0, t1)
+        st = jm.time_statistics(t, series[key], t0, t1)
         out[key] = st.mean
         out[f"{key}_std"] = st.std
         if key in ("y2", "x_toe"):
             out[f"{key}_sem"] = st.sem
     length = series["x_end"] - series["x_toe"]
-    st = jd.time_statistics(t, length, t0, t1)
+    st = jm.time_statistics(t, length, t0, t1)
     out["jump_length_instantaneous"], out["jump_length_instantaneous_std"] = st.mean, st.std
     out.update(_mean_lengths(out, profile, batches, reach_end))
     q = flume.q
@@ -1110,11 +1111,11 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float, t1: float,
     f1 = series["y1"]
     with np.errstate(invalid="ignore", divide="ignore"):
         froude = q / f1 / np.sqrt(flume.g * f1)
-    st = jd.time_statistics(t, froude, t0, t1)
+    st = jm.time_statistics(t, froude, t0, t1)
     out["F1_std"] = st.std
     out["efficiency"] = 1.0 - float(out["EL_over_E1"])  # type: ignore[arg-type]
     out["q"] = q
-    win = jd.steady_window(t, series["y2"], window=0.5 * (t1 - t0), rel_tol=STEADY_REL_TOL)
+    win = jm.steady_window(t, series["y2"], window=0.5 * (t1 - t0), rel_tol=STEADY_REL_TOL)
     out["steady"] = bool(win.steady and win.t_start <= t0 + 1e-9)
     out["steady_from_s"] = win.t_start if win.steady else None
     in_window = (t >= t0) & (t <= t1)
@@ -1151,20 +1152,20 @@ def _mean_lengths(out: dict[str, float | int | bool | str | None],
     x = np.asarray(profile["x"]) if profile is not None else np.zeros(0)
     keep = x <= (math.inf if reach_end is None else reach_end)
 
-    def jump(eta: np.ndarray) -> jd.MeanLength:
+    def jump(eta: np.ndarray) -> jm.MeanLength:
         # depths above the upstream bed (the crest level on a corrugated bed), as y2's
-        return jd.levelling_point(x[keep], eta[keep], 0.0, x_toe, y2)
+        return jm.levelling_point(x[keep], eta[keep], 0.0, x_toe, y2)
 
-    def rise(eta: np.ndarray) -> jd.MeanLength:
-        return jd.rise_end(x[keep], eta[keep], 0.0, x_toe)
+    def rise(eta: np.ndarray) -> jm.MeanLength:
+        return jm.rise_end(x[keep], eta[keep], 0.0, x_toe)
 
-    def roller(us: np.ndarray) -> jd.MeanLength:
-        return jd.stagnation_point(x[keep], us[keep], x_toe)
+    def roller(us: np.ndarray) -> jm.MeanLength:
+        return jm.stagnation_point(x[keep], us[keep], x_toe)
 
     for key, measure, field in (("jump_length", jump, "eta"), ("rise_length", rise, "eta"),
                                 ("roller_length", roller, "u_surface")):
         if profile is None or field not in profile:
-            mean = jd.MeanLength(math.nan, math.nan, False, "no time-averaged profile")
+            mean = jm.MeanLength(math.nan, math.nan, False, "no time-averaged profile")
         else:
             mean = measure(profile[field])
         spread = math.nan
@@ -1195,7 +1196,7 @@ def _shear_coefficients(flume: Flume, out: dict[str, float | int | bool | str | 
         res["eps"] = float(out["bed_force"]) / norm  # type: ignore[arg-type]
         res["eps_std"] = float(out["bed_force_std"]) / norm  # type: ignore[arg-type]
     if "M1" in series and "M2" in series:
-        st = jd.time_statistics(series["t"], series["M1"] - series["M2"], t0, t1)
+        st = jm.time_statistics(series["t"], series["M1"] - series["M2"], t0, t1)
         res["eps_momentum"] = flume.rho0 * st.mean / norm
         res["eps_momentum_std"] = flume.rho0 * st.std / norm
     if y2 > 0.0 and math.isfinite(f1):

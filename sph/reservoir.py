@@ -66,9 +66,10 @@ import numpy as np
 
 from reference.errors import HydraulicInputError
 from reference.hydraulics import belanger, critical_depth
+from reference.measurement import first_rise, time_statistics
 from sph.checkpoint import advance, restore
 from sph.closures import closure_named
-from sph.jump_diagnostics import TOE_PERSIST, free_surface, time_statistics
+from sph.jump_diagnostics import free_surface
 from sph.particles import Particles, fluid_block
 from sph.physics import FLUID, INACTIVE
 from sph.resources import ParticleEstimate, check_memory
@@ -462,38 +463,6 @@ def basin_columns(x: np.ndarray, u: np.ndarray, kind: np.ndarray, dx: float,
     flux = np.bincount(k[ok], weights=u[f][ok], minlength=width.size)
     xc = 0.5 * (edges[:-1] + edges[1:])
     return xc, counts * dx * dx / width, flux * dx * dx / width
-
-
-def first_rise(xc: np.ndarray, depth: np.ndarray, level: float,
-               persist: int = TOE_PERSIST) -> float:
-    """First x where the depth rises through ``level`` and stays at or above it for
-    ``persist`` columns, interpolated linearly; NaN if it never does or the first column
-    is already above (the rise lies upstream of the window).
-
-    Parameters
-    ----------
-    xc, depth : ndarray, shape (m,)
-        Column centres [m] (increasing) and depths [m].
-    level : float
-        Depth threshold [m].
-    persist : int
-        Columns the depth must stay at or above ``level``.
-
-    Returns
-    -------
-    float
-        x [m] of the rise, or NaN.
-    """
-    above = (depth >= level).astype(np.int8)
-    step = np.diff(np.concatenate(([0], above, [0])))
-    starts = np.flatnonzero(step == 1)
-    ends = np.flatnonzero(step == -1)
-    runs = starts[ends - starts >= persist]
-    if runs.size == 0 or runs[0] == 0:
-        return math.nan
-    i = int(runs[0])
-    return float(xc[i - 1] + (level - depth[i - 1]) * (xc[i] - xc[i - 1])
-                 / (depth[i] - depth[i - 1]))
 
 
 def _window_max_mean(xc: np.ndarray, depth: np.ndarray, lo: float, hi: float,

@@ -122,7 +122,7 @@ def settled(rule: SteadyStop, t: np.ndarray, toe: np.ndarray, tailwater: np.ndar
         return False
     w = _window(t, t[-1] - rule.window, t[-1])
     if target is None:
-        from sph.jump_diagnostics import steady_window
+        from reference.measurement import steady_window
 
         # steady at the end = its last full window passes
         win = steady_window(t, y2, window=rule.window, rel_tol=rule.drift_tol)

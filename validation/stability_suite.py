@@ -38,8 +38,8 @@ from scipy.spatial import cKDTree
 
 from reference.errors import HydraulicInputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
+from reference.measurement import locate_shock
 from reference.swe1d import Boundary, Grid, Numerics, run
-from reference.swe1d.diagnostics import locate_jump
 from sph.atomic import atomic_savefig
 from sph.dambreak import TANK_LENGTH, DamBreak, run_dambreak
 from sph.physics import FLUID
@@ -499,7 +499,7 @@ def swe1d_run(F1: float, courant: float, tvd: str = "characteristic", fixed_dt: 
                       "wall_time_s": time.perf_counter() - t0}
     wall = time.perf_counter() - t0
     h, q = res.state.h, res.state.q
-    jump = locate_jump(grid.x, h)
+    jump = locate_shock(grid.x, h)
     realised = (dt * float(np.max(np.abs(q / h) + np.sqrt(GRAVITY * h))) / grid.dx
                 if dt is not None else None)
     return row | {"steady": res.steady, "undershoot": max(0.0, 1.0 - float(h.min()) / y1),

@@ -23,8 +23,8 @@ from reference.hydraulics import (
     specific_energy,
     velocity_from_froude,
 )
+from reference.measurement import locate_shock, momentum_mismatch
 from reference.swe1d import Boundary, Grid, Numerics, State, dam_break, run, still_water
-from reference.swe1d.diagnostics import locate_jump, momentum_mismatch
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
 from validation.datasets import load
 
@@ -87,7 +87,7 @@ def steady_jump(F1: float, y1: float = DEFAULT_Y1, cells: int = 400, courant: fl
                       "wall_time_s": time.perf_counter() - t0}
     wall = time.perf_counter() - t0
     st = res.state
-    jump = locate_jump(grid.x, st.h)
+    jump = locate_shock(grid.x, st.h)
     if jump is None:
         return row | {"status": "no jump", "wall_time_s": wall}
     e1 = b.E1
@@ -178,7 +178,7 @@ def bump_shock(cells_list: tuple[int, ...] = (100, 200, 400)) -> list[dict[str, 
                   t_end=3000.0)
         wall = time.perf_counter() - t0
         h_ex, x_shock = exact.transcritical_bump_with_shock(grid.x)
-        jump = locate_jump(grid.x, res.state.h, res.state.z)
+        jump = locate_shock(grid.x, res.state.h, res.state.z)
         x_num = jump.x_toe if jump is not None else math.nan
         smooth = np.abs(grid.x - x_shock) > 3 * grid.dx
         rows.append({"cells": n, "dx": grid.dx, "x_shock": x_num, "x_shock_exact": x_shock,

@@ -28,7 +28,7 @@ from reference.hydraulics import (
     froude_number,
     specific_energy,
 )
-from reference.swe1d.diagnostics import locate_jump, momentum_mismatch
+from reference.measurement import locate_shock, momentum_mismatch
 from reference.swe1d.solver import Boundary, Grid, Numerics, belanger_step, run
 
 # Default channel length in units of the Belanger depth y2: a jump is about 6 y2 long
@@ -217,7 +217,7 @@ def solve_jump_swe1d(scene: JumpScene, cells: int = 400, numerics: Numerics | No
               residual: float) -> bool:
         if progress is not None:
             progress(t, t_end, steps, residual)
-        jump = locate_jump(x, arrays[0])
+        jump = locate_shock(x, arrays[0])
         if jump is None or jump.x_toe > length - edge:
             escaped.append("swept out of the channel downstream (tailwater too low)")
         elif jump.x_toe < edge:
@@ -237,7 +237,7 @@ def solve_jump_swe1d(scene: JumpScene, cells: int = 400, numerics: Numerics | No
             "raise t_max (--t-max) or lower the Courant number"
         )
     st = res.state
-    jump = locate_jump(x, st.h)
+    jump = locate_shock(x, st.h)
     assert jump is not None  # the watch above stops runs without a jump
     e1 = float(specific_energy(scene.y1, scene.q, g))
     e2 = float(specific_energy(jump.y_down, scene.q, g))

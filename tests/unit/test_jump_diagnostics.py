@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 from sph_reference import ref_dwdr, ref_w
 
+from reference import measurement as jm
 from reference.errors import HydraulicInputError
 from reference.hydraulics import belanger
 from sph import jump_diagnostics as jd
@@ -364,7 +365,7 @@ def test_section_flow_empty_slab_is_nan() -> None:
 # --- toe and end -------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("fraction", [jd.TOE_FRACTION, 0.5])
+@pytest.mark.parametrize("fraction", [jm.TOE_FRACTION, 0.5])
 def test_toe_and_end_of_tanh_profile(fraction: float) -> None:
     y1, y2, x0, ell = 0.02, 0.11, 1.3, 0.08
     d, d1, d2 = tanh_profile(y1, y2, x0, ell)
@@ -372,13 +373,13 @@ def test_toe_and_end_of_tanh_profile(fraction: float) -> None:
     dep = d(xc)
     s_toe = math.atanh(2.0 * fraction - 1.0)
     want = x0 + ell * s_toe
-    got = jd.toe_position(xc, dep, y1, y2, fraction=fraction)
+    got = jm.toe_position(xc, dep, y1, y2, fraction=fraction)
     i = np.searchsorted(xc, want)
     assert abs(got - want) <= interp_bound(d1, d2, xc[i - 1], xc[i]) + 1e-12
     assert abs(got - want) < 0.01 * ell
-    level = jd.END_FRACTION * y2
+    level = jm.END_FRACTION * y2
     want_end = x0 + ell * math.atanh(2.0 * (level - y1) / (y2 - y1) - 1.0)
-    loc = jd.locate_jump(xc, dep, y1, y2, toe_fraction=fraction)
+    loc = jm.locate_jump(xc, dep, y1, y2, toe_fraction=fraction)
     i = np.searchsorted(xc, want_end)
     assert loc.toe_found and loc.end_found and loc.reason == ""
     assert loc.x_toe == got
@@ -387,7 +388,7 @@ def test_toe_and_end_of_tanh_profile(fraction: float) -> None:
     # missing columns (NaN) are skipped, not read as a jump
     holes = dep.copy()
     holes[5:40:3] = np.nan
-    assert jd.toe_position(xc, holes, y1, y2, fraction=fraction) == got
+    assert jm.toe_position(xc, holes, y1, y2, fraction=fraction) == got
 
 
 def test_toe_ignores_short_splash_and_checks_supercritical() -> None:
@@ -395,17 +396,17 @@ def test_toe_ignores_short_splash_and_checks_supercritical() -> None:
     xc = np.arange(40) * 0.01
     dep = np.where(xc < 0.25, y1, y2)
     dep[5] = 0.09  # one splash column upstream
-    x_step = jd.toe_position(xc, dep, y1, y2)
-    level = y1 + jd.TOE_FRACTION * (y2 - y1)
+    x_step = jm.toe_position(xc, dep, y1, y2)
+    level = y1 + jm.TOE_FRACTION * (y2 - y1)
     assert x_step == pytest.approx(0.24 + (level - y1) / (y2 - y1) * 0.01, rel=1e-12)
     # persist = 1 takes the splash for the toe
-    assert jd.toe_position(xc, dep, y1, y2, persist=1) < 0.05
+    assert jm.toe_position(xc, dep, y1, y2, persist=1) < 0.05
     # a discharge whose critical depth is below y1: the inflow is not supercritical
     q_sub = math.sqrt(G * (0.5 * y1) ** 3)  # y_c = y1 / 2
-    loc = jd.locate_jump(xc, dep, y1, y2, q=q_sub)
+    loc = jm.locate_jump(xc, dep, y1, y2, q=q_sub)
     assert not loc.toe_found and "supercritical" in loc.reason
     q_sup = math.sqrt(G * (2.0 * y1) ** 3)  # y_c = 2 y1
-    assert jd.toe_position(xc, dep, y1, y2, q=q_sup) == x_step
+    assert jm.toe_position(xc, dep, y1, y2, q=q_sup) == x_step
 
 
 @pytest.mark.parametrize("case", ["flat", "upstream", "no_rise", "nan", "no_end", "empty"])
@@ -425,14 +426,14 @@ def test_no_jump_gives_nan_and_flag(case: str) -> None:
         dep = np.where(xc < 0.25, y1, 0.9 * y2)
     else:
         dep = np.full(xc.size, np.nan)
-    loc = jd.locate_jump(xc, dep, y1, y2)
+    loc = jm.locate_jump(xc, dep, y1, y2)
     assert math.isnan(loc.x_end) and math.isnan(loc.roller_length) and not loc.end_found
     assert loc.reason
     if case == "no_end":
         assert loc.toe_found and math.isfinite(loc.x_toe) and "0.95" in loc.reason
     else:
         assert not loc.toe_found and math.isnan(loc.x_toe)
-        assert math.isnan(jd.toe_position(xc, dep, y1, y2))
+        assert math.isnan(jm.toe_position(xc, dep, y1, y2))
     if case == "upstream":
         assert "upstream" in loc.reason
     if case == "flat":
@@ -447,14 +448,14 @@ def test_toe_from_particles_within_quantisation_bound() -> None:
     d = tanh_profile(y1, y2, x0, ell)[0]
     x, y, kind = lattice(d, nx=nx)
     prof = jd.depth_profile(x, y, kind, DX, columns(nx), 0.0)
-    loc = jd.locate_jump(prof.x, prof.depth, y1, y2)
-    level = y1 + jd.TOE_FRACTION * (y2 - y1)
+    loc = jm.locate_jump(prof.x, prof.depth, y1, y2)
+    level = y1 + jm.TOE_FRACTION * (y2 - y1)
 
     def x_of(level_: float) -> float:
         return x0 + ell * math.atanh(2.0 * (level_ - y1) / (y2 - y1) - 1.0)
 
     assert x_of(level - 0.5 * DX) - DX <= loc.x_toe <= x_of(level + 0.5 * DX) + DX
-    end = jd.END_FRACTION * y2
+    end = jm.END_FRACTION * y2
     assert x_of(end - 0.5 * DX) - DX <= loc.x_end <= x_of(min(end + 0.5 * DX, y2 - 1e-9)) + DX
 
 
@@ -754,7 +755,7 @@ def test_steady_window_relaxation(with_nan: bool) -> None:
     if with_nan:
         s = s.copy()
         s[np.random.default_rng(0).uniform(size=t.size) < 0.2] = np.nan
-    sw = jd.steady_window(t, s, 4.0, 2e-3)
+    sw = jm.steady_window(t, s, 4.0, 2e-3)
     want = ref_steady(t, s, 4.0, 2e-3)
     assert sw.steady and sw.reason == "" and sw.t_start == want
     # the drift of the exponential alone, e^{-t/1.5}(...) ~ 2e-3 * 3, bounds t_start
@@ -766,21 +767,21 @@ def test_steady_window_relaxation(with_nan: bool) -> None:
 def test_steady_window_resets_after_late_change_and_flags_failure() -> None:
     t = np.linspace(0.0, 30.0, 601)
     s = np.where(t < 18.0, 1.0, 1.2)
-    sw = jd.steady_window(t, s, 3.0, 1e-3)
+    sw = jm.steady_window(t, s, 3.0, 1e-3)
     assert sw.steady and sw.t_start >= 18.0 - 1e-12
     assert sw.t_start == ref_steady(t, s, 3.0, 1e-3)
-    ramp = jd.steady_window(t, 1.0 + 0.1 * t, 3.0, 1e-3)
+    ramp = jm.steady_window(t, 1.0 + 0.1 * t, 3.0, 1e-3)
     assert not ramp.steady and math.isnan(ramp.t_start) and "not steady" in ramp.reason
-    short = jd.steady_window(t[:20], s[:20], 3.0, 1e-3)
+    short = jm.steady_window(t[:20], s[:20], 3.0, 1e-3)
     assert not short.steady and "shorter" in short.reason
     holes = s.copy()
     holes[-70:] = np.nan
-    gone = jd.steady_window(t, holes, 3.0, 1e-3)
+    gone = jm.steady_window(t, holes, 3.0, 1e-3)
     assert not gone.steady and "missing" in gone.reason
     # a series around zero: only an absolute bound can accept it
     wiggle = 1e-4 * np.sin(5.0 * t)
-    assert not jd.steady_window(t, wiggle, 3.0, 1e-2).steady
-    assert jd.steady_window(t, wiggle, 3.0, 1e-2, abs_tol=1e-3).t_start == 0.0
+    assert not jm.steady_window(t, wiggle, 3.0, 1e-2).steady
+    assert jm.steady_window(t, wiggle, 3.0, 1e-2, abs_tol=1e-3).t_start == 0.0
 
 
 def ar1(n: int, phi: float, sigma: float, seed: int) -> np.ndarray:
@@ -797,7 +798,7 @@ def test_time_statistics_white_and_correlated_noise() -> None:
     n = 40000
     t = np.arange(n) * 0.01
     white = 5.0 + np.random.default_rng(1).normal(0.0, 2.0, n)
-    st = jd.time_statistics(t, white, 0.0)
+    st = jm.time_statistics(t, white, 0.0)
     assert st.n == n and st.n_missing == 0
     assert abs(st.mean - 5.0) < 4.0 * 2.0 / math.sqrt(n)
     assert st.std == pytest.approx(2.0, rel=0.03)
@@ -806,7 +807,7 @@ def test_time_statistics_white_and_correlated_noise() -> None:
     # (20 correlation times each) estimate it to ~5 % (+ a few % batch-size bias)
     phi = 0.9
     red = ar1(n, phi, 1.0, 2)
-    sc = jd.time_statistics(t, red, 0.0)
+    sc = jm.time_statistics(t, red, 0.0)
     want_sem = math.sqrt((1 + phi) / (1 - phi) / n)
     assert sc.sem == pytest.approx(want_sem, rel=0.25)
     assert sc.n_eff == pytest.approx(n / 19.0, rel=0.35)
@@ -818,20 +819,20 @@ def test_time_statistics_white_and_correlated_noise() -> None:
 def test_time_statistics_window_nans_and_small_samples() -> None:
     t = np.arange(10.0)
     s = np.array([9.0, 9.0, 1.0, np.nan, 2.0, 3.0, np.nan, 4.0, 5.0, 6.0])
-    st = jd.time_statistics(t, s, 2.0, 9.0)
+    st = jm.time_statistics(t, s, 2.0, 9.0)
     assert st.n == 6 and st.n_missing == 2
     assert st.mean == pytest.approx(3.5) and st.std == pytest.approx(np.std([1, 2, 3, 4, 5, 6],
                                                                             ddof=1))
     assert math.isfinite(st.sem) and st.sem >= st.std / math.sqrt(6)
-    assert jd.time_average(t, s, 2.0, 9.0) == (st.mean, st.std)
-    few = jd.time_statistics(t, s, 7.0, 8.0)
+    assert jm.time_average(t, s, 2.0, 9.0) == (st.mean, st.std)
+    few = jm.time_statistics(t, s, 7.0, 8.0)
     assert few.n == 2 and math.isfinite(few.std) and math.isnan(few.sem)
-    none = jd.time_statistics(t, s, 6.0, 6.5)
+    none = jm.time_statistics(t, s, 6.0, 6.5)
     assert none.n == 0 and none.n_missing == 1 and math.isnan(none.mean)
     with pytest.raises(HydraulicInputError, match="t0"):
-        jd.time_statistics(t, s, math.nan)
+        jm.time_statistics(t, s, math.nan)
     with pytest.raises(HydraulicInputError, match="t1"):
-        jd.time_statistics(t, s, 5.0, 2.0)
+        jm.time_statistics(t, s, 5.0, 2.0)
 
 
 # --- specific energy series --------------------------------------------------------------------
@@ -886,10 +887,10 @@ def test_bad_input_names_the_argument() -> None:
          "rho"),
         (lambda: jd.vorticity_grid(x, y, y, y, y + 1, kind, MASS, H, edges, edges[::-1]), "yg"),
         (lambda: jd.vorticity_grid(x, y, y, y, y + 1, kind, MASS, 0.0, edges, edges), "h"),
-        (lambda: jd.toe_position(edges[:-1], np.ones(3), 0.01, 0.1), "depth"),
-        (lambda: jd.toe_position(edges, edges, 0.01, 0.1, fraction=1.5), "fraction"),
-        (lambda: jd.steady_window(edges, edges[:-1], 1.0, 0.1), "series"),
-        (lambda: jd.steady_window(edges, edges, -1.0, 0.1), "window"),
+        (lambda: jm.toe_position(edges[:-1], np.ones(3), 0.01, 0.1), "depth"),
+        (lambda: jm.toe_position(edges, edges, 0.01, 0.1, fraction=1.5), "fraction"),
+        (lambda: jm.steady_window(edges, edges[:-1], 1.0, 0.1), "series"),
+        (lambda: jm.steady_window(edges, edges, -1.0, 0.1), "window"),
         (lambda: jd.bed_shear_stress(x, y, y, y, y + 1, kind, DX, edges, 0.0, nu=-1.0), "nu"),
     ]
     for call, name in cases:
@@ -925,13 +926,13 @@ def test_local_slope_is_exact_for_lines_and_centred_parabolas() -> None:
     centred on x it is exact for a parabola too (its even part has no covariance with x)."""
     rng = np.random.default_rng(3)
     x = np.sort(rng.choice(np.arange(300) * 0.01, 200, replace=False))
-    np.testing.assert_allclose(jd.local_slope(x, 0.3 * x + 1.0, 0.1), 0.3, rtol=1e-9)
+    np.testing.assert_allclose(jm.local_slope(x, 0.3 * x + 1.0, 0.1), 0.3, rtol=1e-9)
     xu = np.arange(300) * 0.01
-    s = jd.local_slope(xu, 2.0 * xu ** 2 - xu, 0.1)
+    s = jm.local_slope(xu, 2.0 * xu ** 2 - xu, 0.1)
     inner = (xu >= 0.05) & (xu <= xu[-1] - 0.05)  # windows symmetric about x
     np.testing.assert_allclose(s[inner], 4.0 * xu[inner] - 1.0, rtol=0, atol=1e-9)
     # an isolated point has no slope
-    assert np.isnan(jd.local_slope(np.array([0.0, 1.0, 1.01]), np.zeros(3), 0.1)[0])
+    assert np.isnan(jm.local_slope(np.array([0.0, 1.0, 1.01]), np.zeros(3), 0.1)[0])
 
 
 @pytest.mark.parametrize("bed", ["flat", "corrugated"])
@@ -946,13 +947,13 @@ def test_levelling_point_of_a_tanh_rise(bed: str) -> None:
     datum = np.zeros_like(xc) if bed == "flat" else triangle_bed(0.03, 0.2)(xc) - 0.03
     eta = d(xc) + datum
     eta[10:60:7] = np.nan
-    want = x0 + ell * math.atanh(1.0 - 2.0 * jd.LEVEL_BAND * y2 / (y2 - y1))
+    want = x0 + ell * math.atanh(1.0 - 2.0 * jm.LEVEL_BAND * y2 / (y2 - y1))
     # the band binds: the fitted slope (a weighted mean of d' over its window) stays below
     # the bound from one window upstream of the answer on
-    half = 0.5 * jd.LEVEL_BASE_Y2 * y2
-    assert np.max(d1(np.linspace(want - half - 0.01, xc[-1], 2001))) < jd.LEVEL_SLOPE
+    half = 0.5 * jm.LEVEL_BASE_Y2 * y2
+    assert np.max(d1(np.linspace(want - half - 0.01, xc[-1], 2001))) < jm.LEVEL_SLOPE
     x_toe = x0 - ell
-    got = jd.levelling_point(xc, eta, datum, x_toe, y2)
+    got = jm.levelling_point(xc, eta, datum, x_toe, y2)
     i = np.searchsorted(xc, want)
     assert got.found and got.reason == ""
     assert abs(got.x_end - want) <= interp_bound(d1, d2, xc[i - 1], xc[i]) + 1e-12
@@ -981,15 +982,15 @@ def test_levelling_point_passes_a_crest_overshoot() -> None:
                 + amp * (4.0 * b * b - 2.0) / sig ** 2 * np.exp(-b * b))
 
     xc = np.arange(0.0, 9.0, 0.01) + 0.004
-    want = brentq(lambda x: d(x) - (1.0 + jd.LEVEL_BAND) * y2, xb, 8.0, xtol=1e-14)
-    half = 0.5 * jd.LEVEL_BASE_Y2 * y2
-    assert np.max(np.abs(d1(np.linspace(want - half - 0.01, xc[-1], 2001)))) < jd.LEVEL_SLOPE
-    got = jd.levelling_point(xc, d(xc), 0.0, x0, y2)
+    want = brentq(lambda x: d(x) - (1.0 + jm.LEVEL_BAND) * y2, xb, 8.0, xtol=1e-14)
+    half = 0.5 * jm.LEVEL_BASE_Y2 * y2
+    assert np.max(np.abs(d1(np.linspace(want - half - 0.01, xc[-1], 2001)))) < jm.LEVEL_SLOPE
+    got = jm.levelling_point(xc, d(xc), 0.0, x0, y2)
     i = np.searchsorted(xc, want)
     assert got.found
     assert abs(got.x_end - want) <= interp_bound(d1, d2, xc[i - 1], xc[i]) + 1e-12
     # the instantaneous end takes the rise to the crest
-    assert jd.jump_end(xc, d(xc), y2, x0) < xb < got.x_end
+    assert jm.jump_end(xc, d(xc), y2, x0) < xb < got.x_end
 
 
 def test_levelling_point_where_the_slope_bound_binds() -> None:
@@ -997,15 +998,15 @@ def test_levelling_point_where_the_slope_bound_binds() -> None:
     within the band for band y2 / (2 max_slope) upstream of the kink, but there the fitted
     slope exceeds the bound; over a window centred on the kink it is exactly the bound (the
     ramp half holds half the window's second moment), so the end is the kink."""
-    y2, s_max, dx = 0.5, jd.LEVEL_SLOPE, 0.01
+    y2, s_max, dx = 0.5, jm.LEVEL_SLOPE, 0.01
     xc = (np.arange(600) + 0.5) * dx
     xk = xc[300]
     d = np.where(xc < xk, y2 + 2.0 * s_max * (xc - xk), y2)
-    assert np.count_nonzero((xc < xk) & (np.abs(d - y2) <= jd.LEVEL_BAND * y2)) >= 20
-    got = jd.levelling_point(xc, d, 0.0, 0.5, y2, max_slope=s_max)
+    assert np.count_nonzero((xc < xk) & (np.abs(d - y2) <= jm.LEVEL_BAND * y2)) >= 20
+    got = jm.levelling_point(xc, d, 0.0, 0.5, y2, max_slope=s_max)
     assert got.found and abs(got.x_end - xk) < 1e-9
     # the slope binds, not the band: a 4 times tighter band gives the same end
-    assert jd.levelling_point(xc, d, 0.0, 0.5, y2, band=0.005).x_end == pytest.approx(
+    assert jm.levelling_point(xc, d, 0.0, 0.5, y2, band=0.005).x_end == pytest.approx(
         got.x_end, abs=1e-9)
 
 
@@ -1024,7 +1025,7 @@ def test_levelling_point_never_reached_is_nan_with_reason(case: str) -> None:
         x_toe, words = math.nan, "no toe"
     else:
         eta, words = np.full_like(xc, y2), "level from the toe"
-    got = jd.levelling_point(xc, eta, 0.0, x_toe, y2)
+    got = jm.levelling_point(xc, eta, 0.0, x_toe, y2)
     assert not got.found and math.isnan(got.x_end) and math.isnan(got.length)
     assert words in got.reason
 
@@ -1035,15 +1036,15 @@ def test_levelling_point_rejects_bad_input() -> None:
     for kw, name in ((dict(band=1.0), "band"), (dict(max_slope=0.0), "max_slope"),
                      (dict(slope_base=-1.0), "slope_base")):
         with pytest.raises(HydraulicInputError, match=name):
-            jd.levelling_point(xc, eta, 0.0, 0.2, 0.5, **kw)
+            jm.levelling_point(xc, eta, 0.0, 0.2, 0.5, **kw)
     with pytest.raises(HydraulicInputError, match="eta"):
-        jd.levelling_point(xc, eta[:-1], 0.0, 0.2, 0.5)
+        jm.levelling_point(xc, eta[:-1], 0.0, 0.2, 0.5)
     with pytest.raises(HydraulicInputError, match="datum"):
-        jd.levelling_point(xc, eta, np.zeros(3), 0.2, 0.5)
+        jm.levelling_point(xc, eta, np.zeros(3), 0.2, 0.5)
     bad = eta.copy()
     bad[3] = np.inf
     with pytest.raises(HydraulicInputError, match="infinite"):
-        jd.levelling_point(xc, bad, 0.0, 0.2, 0.5)
+        jm.levelling_point(xc, bad, 0.0, 0.2, 0.5)
 
 
 def test_stagnation_point_of_a_linear_reverse_flow() -> None:
@@ -1052,12 +1053,12 @@ def test_stagnation_point_of_a_linear_reverse_flow() -> None:
     xc = np.arange(0.0, 4.0, 0.02) + 0.01
     x_toe, xs = 1.03, 1.8
     u = np.where(xc < x_toe, 3.0, 0.8 * (xc - xs))
-    got = jd.stagnation_point(xc, u, x_toe)
+    got = jm.stagnation_point(xc, u, x_toe)
     assert got.found and abs(got.x_end - xs) < 1e-9
     assert got.length == pytest.approx(xs - x_toe, abs=1e-9)
     holes = u.copy()
     holes[(xc > xs - 0.05) & (xc < xs + 0.05)] = np.nan
-    assert abs(jd.stagnation_point(xc, holes, x_toe).x_end - xs) < 1e-9
+    assert abs(jm.stagnation_point(xc, holes, x_toe).x_end - xs) < 1e-9
 
 
 def test_stagnation_point_takes_the_last_turn_to_forward_flow() -> None:
@@ -1065,7 +1066,7 @@ def test_stagnation_point_takes_the_last_turn_to_forward_flow() -> None:
     forward flow (after it u stays > 0), interpolated to u = 0."""
     xc = np.arange(12) * 0.1
     u = np.array([2.0, -0.5, -0.4, -0.2, 0.02, -0.01, 0.03, 0.2, 0.3, 0.3, 0.3, 0.3])
-    got = jd.stagnation_point(xc, u, 0.05)
+    got = jm.stagnation_point(xc, u, 0.05)
     assert got.x_end == pytest.approx(0.5 + 0.01 / 0.04 * 0.1, abs=1e-12)
 
 
@@ -1079,9 +1080,9 @@ def test_stagnation_point_missing_is_nan_with_reason(case: str) -> None:
     elif case == "reversed to the end":
         u[12:] = -0.1
         words = "still reversed"
-    got = jd.stagnation_point(xc, u, x_toe)
+    got = jm.stagnation_point(xc, u, x_toe)
     assert not got.found and math.isnan(got.length) and words in got.reason
-    assert "no toe" in jd.stagnation_point(xc, u, math.nan).reason
+    assert "no toe" in jm.stagnation_point(xc, u, math.nan).reason
 
 
 @pytest.mark.parametrize("rows", [1, 2])
@@ -1304,14 +1305,14 @@ def test_rise_end_on_a_falling_tail_and_on_a_level_one() -> None:
     # the depth reaches 0.98 y2 where tanh = 2 (0.98 y2 - y1) / (y2 - y1) - 1 (the tail's
     # maximum is y2 to 1e-8 at x = 4 m, 10 w past the rise)
     xe = x0 + w * np.arctanh(2.0 * (0.98 * y2 - y1) / (y2 - y1) - 1.0)
-    got = jd.rise_end(x, rise, 0.0, 0.5)
+    got = jm.rise_end(x, rise, 0.0, 0.5)
     assert got.found and got.x_end == pytest.approx(xe, abs=2 * (x[1] - x[0]))
     assert got.length == pytest.approx(got.x_end - 0.5)
     falling = rise - 0.025 * np.clip(x - 2.0, 0.0, None)  # slope -0.025 past x = 2 m
-    assert not jd.levelling_point(x, falling, 0.0, 0.5, float(falling[-1])).found
-    got_f = jd.rise_end(x, falling, 0.0, 0.5)
+    assert not jm.levelling_point(x, falling, 0.0, 0.5, float(falling[-1])).found
+    got_f = jm.rise_end(x, falling, 0.0, 0.5)
     assert got_f.found and got_f.x_end == pytest.approx(xe, abs=0.05)
-    assert not jd.rise_end(x, rise, 0.0, math.nan).found
-    assert jd.rise_end(x, np.full_like(x, np.nan), 0.0, 0.5).reason
+    assert not jm.rise_end(x, rise, 0.0, math.nan).found
+    assert jm.rise_end(x, np.full_like(x, np.nan), 0.0, 0.5).reason
     with pytest.raises(HydraulicInputError):
-        jd.rise_end(x, rise, 0.0, 0.5, band=1.5)
+        jm.rise_end(x, rise, 0.0, 0.5, band=1.5)

@@ -10,6 +10,7 @@ import pytest
 
 from reference.errors import HydraulicInputError
 from reference.hydraulics import belanger, critical_depth
+from reference.measurement import first_rise
 from reference.scene import case_from_dict, load_case
 from sph.particles import Particles
 from sph.physics import BOUNDARY, FLUID, INACTIVE
@@ -18,7 +19,6 @@ from sph.reservoir import (
     ReservoirRelease,
     WeirOutlet,
     basin_columns,
-    first_rise,
     jump_speed,
     measure_jump,
     moving_jump,
