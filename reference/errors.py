@@ -5,7 +5,12 @@ it as a one-line message instead of a traceback.
 """
 
 
-class HydraulicInputError(ValueError):
+class InputError(ValueError):
+    """Input a run cannot use: an option or setting out of its range (a thread count, a
+    Courant number, a resolution), an unreadable file, a malformed array."""
+
+
+class HydraulicInputError(InputError):
     """Input that does not describe a physically possible open-channel flow."""
 
 

@@ -30,7 +30,7 @@ floor, or a missing face, and is rejected with the x where it happens; so is a v
 standing alone above the surface (a wall of zero thickness). An overhang in a CSV (x
 decreasing along the surface) is rejected likewise.
 
-Errors are :class:`reference.errors.HydraulicInputError` with one-line messages that start
+Errors are :class:`reference.errors.InputError` with one-line messages that start
 with the file, e.g. ``sill.geo: overhang at x = 0.1 m: ...``.
 """
 
@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from reference.bed import checked_profile
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 __all__ = ["DEFAULT_GROUP", "GMSH_SUFFIXES", "SUFFIXES", "load_profile", "read_profile",
            "upper_envelope"]
@@ -102,7 +102,7 @@ def load_profile(path: str | Path, *, group: str | None = None, max_chord: float
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If the file is missing or unreadable, has an unsupported suffix, holds no profile, has
         an overhang or a zero-thickness wall, or needs gmsh and gmsh is not installed.
     """
@@ -131,19 +131,19 @@ def read_profile(path: str | Path, *, group: str | None = None, max_chord: float
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in SUFFIXES:
-        raise HydraulicInputError(
+        raise InputError(
             f"{where}: unsupported file type {p.suffix or '(no suffix)'!r}; a profile is a "
             f"{', '.join(SUFFIXES[:-1])} or {SUFFIXES[-1]} file")
     if not p.is_file():
-        raise HydraulicInputError(f"{where}: no such file ({p.resolve()})")
+        raise InputError(f"{where}: no such file ({p.resolve()})")
     try:
         with open(p, "rb"):
             pass
     except OSError as exc:
-        raise HydraulicInputError(f"{where}: cannot read the file ({exc.strerror})") from exc
+        raise InputError(f"{where}: cannot read the file ({exc.strerror})") from exc
     if max_chord is not None and not (
             isinstance(max_chord, int | float) and math.isfinite(max_chord) and max_chord > 0):
-        raise HydraulicInputError(f"{where}: max_chord = {max_chord!r} must be > 0 (m)")
+        raise InputError(f"{where}: max_chord = {max_chord!r} must be > 0 (m)")
     if suffix == ".csv":
         pts = _read_csv(p, where)
         return checked_profile(pts, where=where)
@@ -163,7 +163,7 @@ def _read_csv(path: Path, where: str) -> NDArray[np.float64]:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
     except (OSError, UnicodeDecodeError) as exc:
-        raise HydraulicInputError(f"{where}: cannot read the CSV file ({exc})") from exc
+        raise InputError(f"{where}: cannot read the CSV file ({exc})") from exc
     pts: list[tuple[float, float]] = []
     header_allowed = True
     for line, row in enumerate(rows, start=1):
@@ -171,7 +171,7 @@ def _read_csv(path: Path, where: str) -> NDArray[np.float64]:
         if not any(cells) or cells[0].startswith("#"):
             continue
         if len(cells) != 2:
-            raise HydraulicInputError(
+            raise InputError(
                 f"{where}: line {line} has {len(cells)} columns; a profile CSV has two, x and z "
                 "(m)")
         try:
@@ -180,14 +180,14 @@ def _read_csv(path: Path, where: str) -> NDArray[np.float64]:
             if header_allowed:  # the first row may name the columns
                 header_allowed = False
                 continue
-            raise HydraulicInputError(
+            raise InputError(
                 f"{where}: line {line}: {','.join(cells)!r} is not two numbers x, z (m)") from exc
         header_allowed = False
         if not (math.isfinite(x) and math.isfinite(z)):
-            raise HydraulicInputError(f"{where}: line {line}: x, z must be finite, got {x}, {z}")
+            raise InputError(f"{where}: line {line}: x, z must be finite, got {x}, {z}")
         pts.append((x, z))
     if not pts:
-        raise HydraulicInputError(f"{where}: the file holds no profile points (rows x, z in m)")
+        raise InputError(f"{where}: the file holds no profile points (rows x, z in m)")
     return np.array(pts, dtype=np.float64)
 
 
@@ -202,7 +202,7 @@ def _gmsh_model(where: str, suffix: str) -> Iterator[Any]:
     try:
         import gmsh
     except (ImportError, OSError) as exc:  # OSError: the package is there, its library is not
-        raise HydraulicInputError(f"{where}: reading a {suffix} file needs gmsh; "
+        raise InputError(f"{where}: reading a {suffix} file needs gmsh; "
                                   f"{GMSH_HINT}") from exc
     own = not gmsh.isInitialized()
     if own:
@@ -235,14 +235,14 @@ def _gmsh_segments(path: Path, suffix: str, group: str | None, max_chord: float 
         try:
             gmsh.open(str(path))
         except Exception as exc:  # gmsh raises a bare Exception with its last error
-            raise HydraulicInputError(f"{where}: gmsh cannot read it: {exc}") from exc
+            raise InputError(f"{where}: gmsh cannot read it: {exc}") from exc
         curves = _bed_curves(gmsh, group, where)
         if not curves:
-            raise HydraulicInputError(f"{where}: the file has no curves (no 1D entities)")
+            raise InputError(f"{where}: the file has no curves (no 1D entities)")
         box = np.array(gmsh.model.getBoundingBox(-1, -1), dtype=np.float64)
         size = float(np.max(box[3:] - box[:3]))
         if not (math.isfinite(size) and size > 0.0):
-            raise HydraulicInputError(f"{where}: the geometry has no extent")
+            raise InputError(f"{where}: the geometry has no extent")
         chord = max_chord if max_chord is not None else _CHORD_FRACTION * size
         nodes: dict[int, NDArray[np.float64]] | None = None
         polys: list[NDArray[np.float64]] = []
@@ -269,7 +269,7 @@ def _gmsh_segments(path: Path, suffix: str, group: str | None, max_chord: float 
     elif np.all(np.abs(xyz[:, 1]) <= tol):
         plane = (0, 2)  # drawn in the x-z plane
     else:
-        raise HydraulicInputError(
+        raise InputError(
             f"{where}: not a 2D drawing: the curves leave both the plane z = 0 and the plane "
             "y = 0 (draw the profile in x-y with y up, or in x-z)")
     segs: list[NDArray[np.float64]] = []
@@ -289,7 +289,7 @@ def _bed_curves(gmsh: Any, group: str | None, where: str) -> list[int]:
     if not named:
         if group is not None:
             names = sorted({gmsh.model.getPhysicalName(d, t) for d, t in groups} - {""})
-            raise HydraulicInputError(
+            raise InputError(
                 f"{where}: no physical group named {group!r} (groups: "
                 f"{', '.join(repr(n) for n in names) if names else 'none'})")
         return [t for _, t in gmsh.model.getEntities(1)]
@@ -303,7 +303,7 @@ def _bed_curves(gmsh: Any, group: str | None, where: str) -> list[int]:
                                          oriented=False, recursive=False)
             tags.update(abs(int(t)) for d, t in bnd if d == 1)
     if not tags:
-        raise HydraulicInputError(
+        raise InputError(
             f"{where}: physical group {wanted!r} holds no curves or surfaces")
     return sorted(tags)
 
@@ -349,7 +349,7 @@ def _mesh_segments(gmsh: Any, tag: int, nodes: dict[int, NDArray[np.float64]],
         for a, b in np.asarray(tags, dtype=np.int64).reshape(-1, n_nodes)[:, :2]:
             out.append(np.vstack([nodes[int(a)], nodes[int(b)]]))
     if not out:
-        raise HydraulicInputError(
+        raise InputError(
             f"{where}: curve {tag} has no line elements; mesh the curves (gmsh -1) and save "
             "them (Mesh.SaveAll = 1, or put them in a physical group)")
     return out
@@ -386,7 +386,7 @@ def upper_envelope(segments: ArrayLike, curved: ArrayLike | None = None,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         Where the envelope steps and no vertical segment covers the step (an overhang, a
         floating shape or a missing face), or a vertical segment stands alone above the
         surface (a zero-thickness wall).
@@ -395,15 +395,15 @@ def upper_envelope(segments: ArrayLike, curved: ArrayLike | None = None,
     flags = (np.zeros(seg.shape[0], dtype=bool) if curved is None
              else np.asarray(curved, dtype=bool).reshape(-1))
     if seg.shape[0] == 0 or flags.shape[0] != seg.shape[0]:
-        raise HydraulicInputError(f"{where}: no curves to take the bed from")
+        raise InputError(f"{where}: no curves to take the bed from")
     if not np.all(np.isfinite(seg)):
-        raise HydraulicInputError(f"{where}: curve coordinates contain NaN or inf")
+        raise InputError(f"{where}: curve coordinates contain NaN or inf")
     flip = seg[:, 0] > seg[:, 2]
     seg[flip] = seg[flip][:, [2, 3, 0, 1]]
     xz = np.concatenate([seg[:, :2], seg[:, 2:]])
     size = max(float(np.ptp(xz[:, 0])), float(np.ptp(xz[:, 1])))
     if not size > 0.0:
-        raise HydraulicInputError(f"{where}: the curves have no extent")
+        raise InputError(f"{where}: the curves have no extent")
     tol = _TOL * size
     # snap x: one breakpoint for all end points within tol (the first of each cluster)
     ends = np.concatenate([seg[:, 0], seg[:, 2]])
@@ -418,7 +418,7 @@ def upper_envelope(segments: ArrayLike, curved: ArrayLike | None = None,
     keep = (seg[:, 0] != seg[:, 2]) | (np.abs(seg[:, 3] - seg[:, 1]) > tol)
     seg, flags = seg[keep], flags[keep]
     if not seg.shape[0] or reps.size < 2:
-        raise HydraulicInputError(f"{where}: the curves have no length along x")
+        raise InputError(f"{where}: the curves have no length along x")
     vert = seg[:, 0] == seg[:, 2]
     lines = seg[~vert]
     line_flags = flags[~vert]
@@ -496,7 +496,7 @@ def upper_envelope(segments: ArrayLike, curved: ArrayLike | None = None,
         z_point = max(tops) if tops else max(z_left, z_right)
         run = _dedupe([z_left, z_point, z_right], tol)
         if len(run) == 3 and (run[1] - run[0]) * (run[2] - run[1]) < 0.0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"{where}: a wall of zero thickness at x = {x:.6g} m (the surface goes from "
                 f"z = {run[0]:.6g} to {run[1]:.6g} and back to {run[2]:.6g} m); give it a "
                 "thickness")
@@ -504,7 +504,7 @@ def upper_envelope(segments: ArrayLike, curved: ArrayLike | None = None,
         if hi - lo > tol:
             gap = _uncovered(here, lo, hi, tol)
             if gap is not None:
-                raise HydraulicInputError(
+                raise InputError(
                     f"{where}: overhang at x = {x:.6g} m: the surface steps from z = "
                     f"{z_left:.6g} to {z_right:.6g} m but nothing is drawn there between "
                     f"z = {gap[0]:.6g} and {gap[1]:.6g} m; the bed must be a function of x "

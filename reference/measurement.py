@@ -6,7 +6,7 @@ work, the free surface and the fluxes, is :mod:`sph.jump_diagnostics`), the 1D m
 (:mod:`reference.swe1d`) and the PyClaw peer measure with these functions. Inputs are plain
 arrays, SI units: column (or cell) centres ``x`` [m], increasing, and depths [m] (NaN where a
 column holds no water); times ``t`` [s] and a sampled series. Bad input raises
-:class:`reference.errors.HydraulicInputError` naming the argument; a jump that is absent from
+:class:`reference.errors.InputError` naming the argument; a jump that is absent from
 the data (a measurement, not an input error) gives NaN plus a flag or a reason, never an
 exception.
 
@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import GRAVITY, critical_depth, momentum_function
 
 __all__ = [
@@ -80,15 +80,15 @@ def finite_array(value: ArrayLike, name: str, n: int | None = None) -> NDArray[n
     try:
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise HydraulicInputError(f"{name} must be a numeric array, got {value!r}") from exc
+        raise InputError(f"{name} must be a numeric array, got {value!r}") from exc
     if a.ndim != 1:
-        raise HydraulicInputError(f"{name} must be a 1D array, got shape {a.shape}")
+        raise InputError(f"{name} must be a 1D array, got shape {a.shape}")
     if n is not None and a.shape[0] != n:
-        raise HydraulicInputError(f"{name} must have {n} entries (one per particle), got "
+        raise InputError(f"{name} must have {n} entries (one per particle), got "
                                   f"{a.shape[0]}")
     bad = np.flatnonzero(~np.isfinite(a))
     if bad.size:
-        raise HydraulicInputError(f"{name} has a non-finite entry at index {bad[0]} "
+        raise InputError(f"{name} has a non-finite entry at index {bad[0]} "
                                   f"({a[bad[0]]!r})")
     return a
 
@@ -96,11 +96,11 @@ def finite_array(value: ArrayLike, name: str, n: int | None = None) -> NDArray[n
 def real_scalar(value: object, name: str, what: str, *, positive: bool = False) -> float:
     """``value`` as a finite float (positive with ``positive``); ``what`` says what it is."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise HydraulicInputError(f"{name} must be a real number ({what}), got {value!r}")
+        raise InputError(f"{name} must be a real number ({what}), got {value!r}")
     v = float(value)
     if not math.isfinite(v) or (positive and v <= 0.0):
         req = "finite and positive" if positive else "finite"
-        raise HydraulicInputError(f"{name} must be {req} ({what}), got {v!r}")
+        raise InputError(f"{name} must be {req} ({what}), got {v!r}")
     return v
 
 
@@ -108,7 +108,7 @@ def increasing_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """``value`` as a non-empty, strictly increasing finite 1D float64 array."""
     a = finite_array(value, name)
     if a.size < 1 or np.any(np.diff(a) <= 0.0):
-        raise HydraulicInputError(f"{name} must be non-empty and strictly increasing [m]")
+        raise InputError(f"{name} must be non-empty and strictly increasing [m]")
     return a
 
 
@@ -122,7 +122,7 @@ def valid_columns(x_centres: ArrayLike, depth_: ArrayLike) -> tuple[NDArray[np.f
     xc = increasing_array(x_centres, "x_centres")
     d = np.asarray(depth_, dtype=np.float64)
     if d.shape != xc.shape:
-        raise HydraulicInputError(f"depth must have the shape of x_centres {xc.shape}, got "
+        raise InputError(f"depth must have the shape of x_centres {xc.shape}, got "
                                   f"{d.shape}")
     ok = np.isfinite(d)
     return xc[ok], d[ok]
@@ -174,9 +174,9 @@ def _find_toe(x_centres: ArrayLike, depth_: ArrayLike, y1: float, y2: float, fra
               persist: int, q: float | None, g: float) -> tuple[float, str]:
     """Toe position [m] (NaN if none) and the reason when there is none ('' otherwise)."""
     if not 0.0 < fraction < 1.0:
-        raise HydraulicInputError(f"fraction must lie in (0, 1), got {fraction!r}")
+        raise InputError(f"fraction must lie in (0, 1), got {fraction!r}")
     if isinstance(persist, bool) or not isinstance(persist, numbers.Integral) or persist < 1:
-        raise HydraulicInputError(f"persist must be an integer >= 1, got {persist!r}")
+        raise InputError(f"persist must be an integer >= 1, got {persist!r}")
     xv, dv = valid_columns(x_centres, depth_)
     if not (math.isfinite(y1) and math.isfinite(y2) and 0.0 < y1 < y2):
         return math.nan, f"no jump: need finite 0 < y1 < y2, got y1 = {y1!r}, y2 = {y2!r}"
@@ -248,7 +248,7 @@ def jump_end(x_centres: ArrayLike, depth: ArrayLike, y2: float, x_toe: float, *,
         at or above it; NaN if ``x_toe`` or ``y2`` is NaN or the level is not reached.
     """
     if not 0.0 < fraction <= 1.0:
-        raise HydraulicInputError(f"fraction must lie in (0, 1], got {fraction!r}")
+        raise InputError(f"fraction must lie in (0, 1], got {fraction!r}")
     xv, dv = valid_columns(x_centres, depth)
     if not (math.isfinite(x_toe) and math.isfinite(y2) and y2 > 0.0):
         return math.nan
@@ -415,9 +415,9 @@ def _mean_profile(x: ArrayLike, values: ArrayLike, name: str
     xc = increasing_array(x, "x")
     v = np.asarray(values, dtype=np.float64)
     if v.shape != xc.shape:
-        raise HydraulicInputError(f"{name} must have the shape of x {xc.shape}, got {v.shape}")
+        raise InputError(f"{name} must have the shape of x {xc.shape}, got {v.shape}")
     if np.any(np.isinf(v)):
-        raise HydraulicInputError(f"{name} has an infinite entry (NaN marks a column without "
+        raise InputError(f"{name} has an infinite entry (NaN marks a column without "
                                   "samples)")
     ok = np.isfinite(v)
     return xc[ok], v[ok]
@@ -495,11 +495,11 @@ def rise_end(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float, *,
     dat = np.broadcast_to(np.asarray(datum, dtype=np.float64), xc.shape) \
         if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
     if dat.shape != xc.shape:
-        raise HydraulicInputError(f"datum must be a level in m or an array of the shape of x "
+        raise InputError(f"datum must be a level in m or an array of the shape of x "
                                   f"{xc.shape}")
     b = real_scalar(band, "band", "relative depth band", positive=True)
     if not b < 1.0:
-        raise HydraulicInputError(f"band must lie in (0, 1), got {band!r}")
+        raise InputError(f"band must lie in (0, 1), got {band!r}")
     _mean_profile(xc, eta, "eta")  # shape and no infinities; NaN: a column never wet
     d = np.asarray(eta, dtype=np.float64) - dat
     if not math.isfinite(x_toe):
@@ -575,15 +575,15 @@ def levelling_point(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float
     dat = np.broadcast_to(np.asarray(datum, dtype=np.float64), xc.shape) \
         if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
     if dat.shape != xc.shape or not np.all(np.isfinite(dat)):
-        raise HydraulicInputError(f"datum must be a finite level in m or an array of the "
+        raise InputError(f"datum must be a finite level in m or an array of the "
                                   f"shape of x {xc.shape}")
     b = real_scalar(band, "band", "relative depth band", positive=True)
     if b >= 1.0:
-        raise HydraulicInputError(f"band must lie in (0, 1), got {b!r}")
+        raise InputError(f"band must lie in (0, 1), got {b!r}")
     s_max = real_scalar(max_slope, "max_slope", "slope bound", positive=True)
     eta_a = np.asarray(eta, dtype=np.float64)
     if eta_a.shape != xc.shape:
-        raise HydraulicInputError(f"eta must have the shape of x {xc.shape}, got {eta_a.shape}")
+        raise InputError(f"eta must have the shape of x {xc.shape}, got {eta_a.shape}")
     xv, dv = _mean_profile(xc, eta_a - dat, "eta")
     if not (math.isfinite(x_toe) and math.isfinite(y2) and y2 > 0.0):
         return _not_found(f"no toe or y2 to measure from (x_toe = {x_toe!r}, y2 = {y2!r})")
@@ -664,9 +664,9 @@ def _series(t: ArrayLike, series: ArrayLike) -> tuple[NDArray[np.float64], NDArr
     ta = increasing_array(t, "t")
     s = np.asarray(series, dtype=np.float64)
     if s.shape != ta.shape:
-        raise HydraulicInputError(f"series must have the shape of t {ta.shape}, got {s.shape}")
+        raise InputError(f"series must have the shape of t {ta.shape}, got {s.shape}")
     if np.any(np.isinf(s)):
-        raise HydraulicInputError("series has an infinite sample (use NaN for a missing one)")
+        raise InputError("series has an infinite sample (use NaN for a missing one)")
     return ta, s
 
 
@@ -737,7 +737,7 @@ def steady_window(t: ArrayLike, series: ArrayLike, window: float, rel_tol: float
     at = real_scalar(abs_tol, "abs_tol", "absolute drift bound")
     mm = real_scalar(max_missing, "max_missing", "NaN fraction")
     if rt < 0.0 or at < 0.0 or not 0.0 <= mm < 1.0:
-        raise HydraulicInputError(f"need rel_tol >= 0, abs_tol >= 0 and 0 <= max_missing < 1, "
+        raise InputError(f"need rel_tol >= 0, abs_tol >= 0 and 0 <= max_missing < 1, "
                                   f"got {rt!r}, {at!r}, {mm!r}")
     n = ta.size
     ok = np.isfinite(s)
@@ -835,7 +835,7 @@ def time_statistics(t: ArrayLike, series: ArrayLike, t0: float,
     a = real_scalar(t0, "t0", "window start in s")
     b = float(ta[-1]) if t1 is None else real_scalar(t1, "t1", "window end in s")
     if b < a:
-        raise HydraulicInputError(f"t1 = {b!r} s must not precede t0 = {a!r} s")
+        raise InputError(f"t1 = {b!r} s must not precede t0 = {a!r} s")
     sel = s[(ta >= a) & (ta <= b)]
     vals = sel[np.isfinite(sel)]
     n = int(vals.size)

@@ -32,7 +32,7 @@ from reference.bed import (
     ProfileBed,
     validated_real,
 )
-from reference.errors import HydraulicInputError
+from reference.errors import HydraulicInputError, InputError
 from reference.hydraulics import (
     GRAVITY,
     belanger,
@@ -1069,8 +1069,8 @@ def case_from_dict(d: dict[str, Any], source: str = "<dict>",
     """
     try:
         return _build(d, Path(base_dir) if base_dir is not None else Path())
-    except HydraulicInputError as exc:
-        raise HydraulicInputError(f"{source}: {exc}") from exc
+    except InputError as exc:  # a bed file's error keeps its class, the source prefixed
+        raise type(exc)(f"{source}: {exc}") from exc
 
 
 def _build(d: dict[str, Any], base_dir: Path) -> Case:
@@ -1236,10 +1236,9 @@ def _profile_bed(tbl: _Table, base_dir: Path) -> ProfileBed:
         raise HydraulicInputError(f"[bed] curved = {curved!r} must be a list of booleans")
     try:
         bed = ProfileBed(points=tuple(tuple(p) for p in points), curved=tuple(curved))
-    except HydraulicInputError as exc:
+    except InputError as exc:
         msg = str(exc)
-        raise HydraulicInputError(msg if msg.startswith("[bed]") else f"[bed] points: {msg}") \
-            from exc
+        raise type(exc)(msg if msg.startswith("[bed]") else f"[bed] points: {msg}") from exc
     if offset == 0.0:
         return bed
     assert bed.start is not None and bed.end is not None  # set in __post_init__

@@ -38,7 +38,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.atomic import atomic_write_bytes
 
 if TYPE_CHECKING:
@@ -110,7 +110,7 @@ class Checkpointer:
         for name in ("every_t", "every_wall", "every_fraction"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
-                raise HydraulicInputError(f"checkpoint {name} = {v!r} must be > 0 (s) or unset")
+                raise InputError(f"checkpoint {name} = {v!r} must be > 0 (s) or unset")
         self.state: dict[str, Any] = {}  # the runner's objects saved along with the simulation
         self.extra: dict[str, Any] = {}  # the caller's (e.g. the case a CLI run came from)
         self.next_t = math.nan  # set from the simulation's time on the first step
@@ -160,7 +160,7 @@ class Checkpointer:
             data = pickle.dumps({"header": header, "sim": sim, "state": self.state,
                                  "extra": self.extra}, protocol=pickle.HIGHEST_PROTOCOL)
         except (AttributeError, TypeError, pickle.PicklingError) as exc:
-            raise HydraulicInputError(
+            raise InputError(
                 f"checkpoint: the run's state cannot be saved ({exc}); every callback and "
                 "boundary of a checkpointed run must pickle (a module-level class or "
                 "function, not a closure or lambda)") from exc
@@ -227,13 +227,13 @@ def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         When there is no checkpoint, it is unreadable (truncated, not a checkpoint), of
         another kind, or written by another hjump version.
     """
     path = Path(folder) / CHECKPOINT_FILE
     if not path.is_file():
-        raise HydraulicInputError(f"--resume {folder}: no {CHECKPOINT_FILE} there (a run "
+        raise InputError(f"--resume {folder}: no {CHECKPOINT_FILE} there (a run "
                                   f"writes one when given --out)")
     try:
         with open(path, "rb") as fh:
@@ -241,19 +241,19 @@ def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored
         header = obj["header"]
         sim, state, extra = obj["sim"], obj["state"], obj["extra"]
     except Exception as exc:  # noqa: BLE001 (any failure means the same to the user)
-        raise HydraulicInputError(f"--resume {folder}: {CHECKPOINT_FILE} is unreadable "
+        raise InputError(f"--resume {folder}: {CHECKPOINT_FILE} is unreadable "
                                   f"({type(exc).__name__}: {exc})") from exc
     if not isinstance(header, dict) or header.get("format") != _MAGIC:
-        raise HydraulicInputError(f"--resume {folder}: {CHECKPOINT_FILE} is not an hjump "
+        raise InputError(f"--resume {folder}: {CHECKPOINT_FILE} is not an hjump "
                                   "checkpoint")
     if header.get("version") != _FORMAT or header.get("hjump") != software_version():
-        raise HydraulicInputError(
+        raise InputError(
             f"--resume {folder}: the checkpoint was written by hjump {header.get('hjump')} "
             f"(format {header.get('version')}), this is {software_version()} (format "
             f"{_FORMAT}); rerun from the start")
     kinds = (kind,) if isinstance(kind, str) else kind
     if header.get("kind") not in kinds:
-        raise HydraulicInputError(f"--resume {folder}: the checkpoint is of a "
+        raise InputError(f"--resume {folder}: the checkpoint is of a "
                                   f"{header.get('kind')} run, not a {' or '.join(kinds)} run")
     return Restored(header, sim, state, extra)
 

@@ -57,7 +57,7 @@ import numpy as np
 from numba import njit, prange
 from scipy.spatial import cKDTree
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import SPH_VISCOSITIES
 
 KARMAN = 0.41  # von Karman's constant
@@ -148,7 +148,7 @@ class MixingLength:
         for key in ("kappa", "lam"):
             val = getattr(self, key)
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"mixing length: {key} = {val!r} must be a positive "
+                raise InputError(f"mixing length: {key} = {val!r} must be a positive "
                                           "number")
 
     def terms(self, q: float) -> ViscousTerms:
@@ -165,7 +165,7 @@ def closure_named(name: str, *, alpha: float = 0.01, nu: float = 1.0e-6,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For an unknown name.
     """
     if name == "artificial":
@@ -176,7 +176,7 @@ def closure_named(name: str, *, alpha: float = 0.01, nu: float = 1.0e-6,
         return UniformEddy(alpha, eddy_coefficient)
     if name == "mixing_length":
         return MixingLength(alpha, nu)
-    raise HydraulicInputError(f"viscosity = {name!r} must be one of {', '.join(CLOSURES)}")
+    raise InputError(f"viscosity = {name!r} must be one of {', '.join(CLOSURES)}")
 
 
 # --- the per-particle field -------------------------------------------------------------------

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.checkpoint import advance, restore
 from sph.closures import closure_named
 from sph.particles import Particles, box_walls, fluid_block, repulsive_box, repulsive_line
@@ -94,25 +94,25 @@ class DamBreak:
 
     def __post_init__(self) -> None:
         if self.viscosity not in VISCOSITY_MODELS:
-            raise HydraulicInputError(f"viscosity must be one of {', '.join(VISCOSITY_MODELS)}, "
+            raise InputError(f"viscosity must be one of {', '.join(VISCOSITY_MODELS)}, "
                                       f"got {self.viscosity!r}")
         if self.boundary not in BOUNDARIES:
-            raise HydraulicInputError(f"boundary must be one of {', '.join(BOUNDARIES)}, got "
+            raise InputError(f"boundary must be one of {', '.join(BOUNDARIES)}, got "
                                       f"{self.boundary!r}")
         for name in ("settle_time", "settle_tau"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"{name} must be > 0 (units of sqrt(2a/g)), got {val}")
+                raise InputError(f"{name} must be > 0 (units of sqrt(2a/g)), got {val}")
         if not (math.isfinite(self.a) and self.a > 0):
-            raise HydraulicInputError(f"a must be a positive column width in m, got {self.a}")
+            raise InputError(f"a must be a positive column width in m, got {self.a}")
         if not (math.isfinite(self.dx) and self.dx > 0):
-            raise HydraulicInputError(f"dx must be a positive spacing in m, got {self.dx}")
+            raise InputError(f"dx must be a positive spacing in m, got {self.dx}")
         if self.dx > self.a / 10 * (1 + 1e-9):
-            raise HydraulicInputError(
+            raise InputError(
                 f"dx = {self.dx} m is too coarse for a = {self.a} m: use dx <= a/10 = "
                 f"{self.a / 10:g} m (fewer than 10 particles across the column)")
         if self.t_end is not None and not (math.isfinite(self.t_end) and self.t_end > 0):
-            raise HydraulicInputError(f"t_end must be a positive time in s, got {self.t_end}")
+            raise InputError(f"t_end must be a positive time in s, got {self.t_end}")
         self.scheme()  # the scheme's own checks (mls_every, kernel, ...)
 
     @property
@@ -156,7 +156,7 @@ class DamBreak:
         return ParticleEstimate(area=column, line=walls, dx=dx)
 
     def check_resources(self, what: str = "SPH dam break") -> None:
-        """Refuse (HydraulicInputError) a dam break whose particles would not fit in memory."""
+        """Refuse (InputError) a dam break whose particles would not fit in memory."""
         check_memory(self.particle_estimate(), what, lambda d: (
             f"use --dx >= {d:.2g} m, or a narrower column --a (the tank is {TANK_LENGTH:g} a "
             f"x {TANK_HEIGHT:g} a; dx <= a/10)"))
@@ -169,7 +169,7 @@ class DamBreak:
 
         Raises
         ------
-        HydraulicInputError
+        InputError
             If the particles would not fit in memory (:meth:`check_resources`).
         """
         self.check_resources()
@@ -179,7 +179,7 @@ class DamBreak:
         parts = [col]
         if self.boundary == "dynamic":
             if gate:
-                raise HydraulicInputError("the gate is a repulsive wall: boundary='repulsive'")
+                raise InputError("the gate is a repulsive wall: boundary='repulsive'")
             parts.append(box_walls(0.0, TANK_LENGTH * a, 0.0, TANK_HEIGHT * a, dx, s.rho0, s.c0,
                                    self.g, layers=3,
                                    surface=lambda x: np.where(x < a, 2 * a, 0.0)))

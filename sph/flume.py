@@ -34,7 +34,7 @@ from scipy.ndimage import median_filter
 
 from reference import measurement as jm
 from reference.bed import SHAPES
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import (
     belanger,
     conjugate_depth_downstream,
@@ -223,38 +223,38 @@ class Flume:
         for name in ("y1", "v1", "dx", "c0_over_v1", "cfl", "nu", "rho0", "g"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"flume: {name} = {val!r} must be a positive number")
+                raise InputError(f"flume: {name} = {val!r} must be a positive number")
         if self.froude <= 1.0:
-            raise HydraulicInputError(f"flume: F1 = {self.froude:.3g} must be > 1 for a jump")
+            raise InputError(f"flume: F1 = {self.froude:.3g} must be > 1 for a jump")
         if self.dx > self.y1 / 3.0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"flume: dx = {self.dx} m leaves fewer than 3 particles over y1 = {self.y1} m")
         if self.tailwater is not None and not self.tailwater > self.y1:
-            raise HydraulicInputError(
+            raise InputError(
                 f"flume: tailwater = {self.tailwater!r} m must exceed y1 = {self.y1} m")
         for name in ("wall_viscosity", "wall_delta", "control_start"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val >= 0):
-                raise HydraulicInputError(f"flume: {name} = {val!r} must be a number >= 0")
+                raise InputError(f"flume: {name} = {val!r} must be a number >= 0")
         for name in ("control_gain", "control_time", "eddy_coefficient"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"flume: {name} = {val!r} must be a positive number")
+                raise InputError(f"flume: {name} = {val!r} must be a positive number")
         if self.viscosity not in VISCOSITIES:
-            raise HydraulicInputError(f"flume: viscosity = {self.viscosity!r} must be one of "
+            raise InputError(f"flume: viscosity = {self.viscosity!r} must be one of "
                                       f"{', '.join(VISCOSITIES)}")
         if self.viscosity == "eddy" and self.bed is not None:
             warnings.warn(EDDY_ON_A_BED, UserWarning, stacklevel=3)
         if self.outlet_depth not in OUTLET_DEPTHS:
-            raise HydraulicInputError(f"flume: outlet_depth = {self.outlet_depth!r} must be one "
+            raise InputError(f"flume: outlet_depth = {self.outlet_depth!r} must be one "
                                       f"of {', '.join(OUTLET_DEPTHS)}")
         if not (0.0 < self.pool_fraction <= 5.0):
-            raise HydraulicInputError(f"flume: pool_fraction = {self.pool_fraction} not in (0, 5]")
+            raise InputError(f"flume: pool_fraction = {self.pool_fraction} not in (0, 5]")
         if self.boundary not in BOUNDARIES:
-            raise HydraulicInputError(f"flume: boundary = {self.boundary!r} must be one of "
+            raise InputError(f"flume: boundary = {self.boundary!r} must be one of "
                                       f"{', '.join(BOUNDARIES)}")
         if self.boundary == "repulsive" and self.wall_pressure != "continuity":
-            raise HydraulicInputError("flume: wall_pressure = 'extrapolated' needs dynamic "
+            raise InputError("flume: wall_pressure = 'extrapolated' needs dynamic "
                                       "boundary particles (repulsive walls carry no pressure)")
         self.scheme()  # the scheme's own checks (mls_every, ...)
 
@@ -403,7 +403,7 @@ class Flume:
                                 dx=dx)
 
     def check_resources(self, what: str = "SPH flume") -> None:
-        """Refuse (HydraulicInputError) a flume whose particles would not fit in memory."""
+        """Refuse (InputError) a flume whose particles would not fit in memory."""
         check_memory(self.particle_estimate(), what, lambda d: (
             f"use dx >= {d:.2g} m ({self.y1 / d:.3g} particles per y1 or fewer; the flume's "
             f"length, {self.x_end:.3g} m, follows from the jump, and a toe target nearer the "
@@ -434,7 +434,7 @@ class Flume:
 
         Raises
         ------
-        HydraulicInputError
+        InputError
             If the particles would not fit in memory (:meth:`check_resources`).
         """
         self.check_resources()
@@ -911,7 +911,7 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     average = float(average)
     t_end = 60.0 * scale + average if t_end is None else float(t_end)
     if not (math.isfinite(t_end) and t_end > 0 and 0 < average < t_end):
-        raise HydraulicInputError(f"flume run: need 0 < average ({average} s) < t_end "
+        raise InputError(f"flume run: need 0 < average ({average} s) < t_end "
                                   f"({t_end} s)")
     setup = flume.build(threads)
     ob = setup.open_boundaries
@@ -1214,7 +1214,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For what the flume does not model: a reservoir scene (:mod:`sph.reservoir` runs
         it) and a weir control (not yet; docs/flume.md).
     """
@@ -1223,11 +1223,11 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     sc = case.scene
     num = case.sph
     if sc.inflow is None:
-        raise HydraulicInputError(
+        raise InputError(
             f"scene {sc.name!r}: the SPH flume needs an [inflow]; a [reservoir] scene (Lopez "
             "et al. 2010) runs as a reservoir release: sph.reservoir.reservoir_from_case")
     if sc.control.kind == "weir":
-        raise HydraulicInputError(
+        raise InputError(
             f"scene {sc.name!r}: [control] kind = 'weir' is not run by the SPH flume yet; use "
             "'depth' or 'tailgate'")
     x0 = sc.gate.position if sc.gate is not None else 0.0

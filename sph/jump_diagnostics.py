@@ -8,7 +8,7 @@ particle ``mass`` [kg/m] (a scalar or shape (n,)), the spacing ``dx`` [m], the s
 ``h`` [m] (default :func:`sph.kernel.smoothing_length` of ``dx``) and the bed ``bed_z``: a
 vectorised callable ``z = bed_z(x)`` of absolute elevation [m], a constant level [m], or a pair
 ``(xb, zb)`` of node arrays (piecewise linear, constant beyond the end nodes). Bad input raises
-:class:`reference.errors.HydraulicInputError` naming the argument; a jump that is absent from
+:class:`reference.errors.InputError` naming the argument; a jump that is absent from
 the data (a measurement, not an input error) gives NaN plus a flag, never an exception.
 
 Choices (each is a keyword argument with the default below):
@@ -52,7 +52,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import (
     GRAVITY,
     belanger,
@@ -116,7 +116,7 @@ def _kind(kind: ArrayLike, n: int) -> NDArray[np.bool_]:
     """Mask of the FLUID particles."""
     k = np.asarray(kind)
     if k.ndim != 1 or k.shape[0] != n or not np.issubdtype(k.dtype, np.integer):
-        raise HydraulicInputError(f"kind must be a 1D integer array with {n} entries (FLUID = "
+        raise InputError(f"kind must be a 1D integer array with {n} entries (FLUID = "
                                   f"{FLUID}), got {k.dtype} {k.shape}")
     return k == FLUID
 
@@ -127,14 +127,14 @@ def _per_particle(value: ArrayLike, name: str, what: str, n: int) -> NDArray[np.
         return np.full(n, real_scalar(value, name, what, positive=True))
     a = finite_array(value, name, n)
     if np.any(a <= 0.0):
-        raise HydraulicInputError(f"{name} must be positive ({what}), got {a.min()!r}")
+        raise InputError(f"{name} must be positive ({what}), got {a.min()!r}")
     return a
 
 
 def _edges(x_edges: ArrayLike, name: str = "x_edges") -> NDArray[np.float64]:
     e = finite_array(x_edges, name)
     if e.size < 2 or np.any(np.diff(e) <= 0.0):
-        raise HydraulicInputError(f"{name} must hold >= 2 strictly increasing column edges [m]")
+        raise InputError(f"{name} must hold >= 2 strictly increasing column edges [m]")
     return e
 
 
@@ -162,22 +162,22 @@ def _bed_function(bed_z: BedLike) -> Callable[[NDArray[np.float64]], NDArray[np.
                 z = np.asarray(bed_z(x), dtype=np.float64)
                 z = np.broadcast_to(z, x.shape).copy()  # a constant-returning callable is fine
             except (TypeError, ValueError) as exc:
-                raise HydraulicInputError(f"bed_z(x) must return elevations [m] of the shape "
+                raise InputError(f"bed_z(x) must return elevations [m] of the shape "
                                           f"of x {x.shape}: {exc}") from exc
             if not np.all(np.isfinite(z)):
-                raise HydraulicInputError("bed_z(x) returned a non-finite elevation")
+                raise InputError("bed_z(x) returned a non-finite elevation")
             return z
         return call
     if isinstance(bed_z, tuple | list) and len(bed_z) == 2:
         xb = finite_array(bed_z[0], "bed_z[0] (bed node x)")
         zb = finite_array(bed_z[1], "bed_z[1] (bed node z)", xb.size)
         if xb.size < 2 or np.any(np.diff(xb) <= 0.0):
-            raise HydraulicInputError("bed_z[0] (bed node x) must hold >= 2 increasing values")
+            raise InputError("bed_z[0] (bed node x) must hold >= 2 increasing values")
         return lambda x: np.interp(x, xb, zb)
     if isinstance(bed_z, numbers.Real) and not isinstance(bed_z, bool):
         z0 = real_scalar(bed_z, "bed_z", "a constant bed elevation in m")
         return lambda x: np.full(np.shape(x), z0)
-    raise HydraulicInputError(f"bed_z must be a callable z(x), a level in m or a pair (xb, zb) "
+    raise InputError(f"bed_z must be a callable z(x), a level in m or a pair (xb, zb) "
                               f"of arrays, got {bed_z!r}")
 
 
@@ -205,7 +205,7 @@ def crest_level(bed_z: BedLike, x_lo: float, x_hi: float, dx: float) -> float:
     hi = real_scalar(x_hi, "x_hi", "reach end in m")
     step = real_scalar(dx, "dx", "particle spacing in m", positive=True) / 16.0
     if hi <= lo:
-        raise HydraulicInputError(f"crest_level: x_hi = {hi!r} must exceed x_lo = {lo!r}")
+        raise InputError(f"crest_level: x_hi = {hi!r} must exceed x_lo = {lo!r}")
     xs = np.linspace(lo, hi, int(math.ceil((hi - lo) / step)) + 1)
     if isinstance(bed_z, tuple | list) and len(bed_z) == 2:
         xb = np.asarray(bed_z[0], dtype=np.float64)
@@ -224,7 +224,7 @@ def _datum_levels(bed: Callable[[NDArray[np.float64]], NDArray[np.float64]], bed
             return np.full(xc.shape, crest_level(bed_z, x_lo, x_hi, dx))
         valid = "'local', 'crest' or a level in m" if allow_crest else "'local' or a level in m"
         hint = "" if allow_crest else " (pass crest_level(bed_z, x_lo, x_hi, dx) for the crest)"
-        raise HydraulicInputError(f"datum must be {valid}, got {datum!r}{hint}")
+        raise InputError(f"datum must be {valid}, got {datum!r}{hint}")
     return np.full(xc.shape, real_scalar(datum, "datum", "a datum elevation in m"))
 
 
@@ -324,7 +324,7 @@ def free_surface(x: ArrayLike, y: ArrayLike, kind: ArrayLike, dx: float, x_edges
     edges = _edges(x_edges)
     h_f = _smoothing(h, dx_f)
     if isinstance(min_neighbours, bool) or not isinstance(min_neighbours, numbers.Integral):
-        raise HydraulicInputError(f"min_neighbours must be an integer, got {min_neighbours!r}")
+        raise InputError(f"min_neighbours must be an integer, got {min_neighbours!r}")
     gap = None if max_gap is None else real_scalar(max_gap, "max_gap", "a length in m",
                                                 positive=True)
     xs, ys = _surface_particles(xa, ya, fluid, h_f, int(min_neighbours), float(edges[0]),
@@ -467,7 +467,7 @@ def section_flow(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike, mass
     lo = float(xs.min()) - 0.5 * w
     hi = float(xs.max()) + 0.5 * w
     if isinstance(min_neighbours, bool) or not isinstance(min_neighbours, numbers.Integral):
-        raise HydraulicInputError(f"min_neighbours must be an integer, got {min_neighbours!r}")
+        raise InputError(f"min_neighbours must be an integer, got {min_neighbours!r}")
     gap = None if max_gap is None else real_scalar(max_gap, "max_gap", "a length in m",
                                                 positive=True)
     sx, sy = _surface_particles(xa, ya, fluid, _smoothing(h, dx_f), int(min_neighbours), lo, hi)
@@ -645,18 +645,18 @@ def jump_measures(profile: DepthProfile | tuple[ArrayLike, ArrayLike], y1_sectio
         try:
             xc, d = profile
         except (TypeError, ValueError) as exc:
-            raise HydraulicInputError("profile must be a DepthProfile or (x_centres, depth)"
+            raise InputError("profile must be a DepthProfile or (x_centres, depth)"
                                       ) from exc
     xv, dv = valid_columns(xc, d)
     x1 = real_scalar(y1_section, "y1_section", "upstream section in m")
     x2 = real_scalar(y2_section, "y2_section", "downstream section in m")
     if x2 <= x1:
-        raise HydraulicInputError(f"y2_section = {x2!r} m must lie downstream of y1_section = "
+        raise InputError(f"y2_section = {x2!r} m must lie downstream of y1_section = "
                                   f"{x1!r} m")
     g_f = real_scalar(g, "g", "gravity in m/s^2", positive=True)
     qs = np.atleast_1d(np.asarray(q, dtype=np.float64))
     if qs.shape not in ((1,), (2,)):
-        raise HydraulicInputError(f"q must be a discharge in m^2/s or a pair (q1, q2), got {q!r}")
+        raise InputError(f"q must be a discharge in m^2/s or a pair (q1, q2), got {q!r}")
     q1 = float(qs[0])
     q2 = float(qs[-1])
 
@@ -845,7 +845,7 @@ def vorticity_grid(x: ArrayLike, y: ArrayLike, u: ArrayLike, v: ArrayLike, rho: 
     yga = increasing_array(yg, "yg")
     smin = real_scalar(shepard_min, "shepard_min", "Shepard sum threshold", positive=True)
     if kernel not in (0, 1) or isinstance(kernel, bool):
-        raise HydraulicInputError(f"kernel must be WENDLAND_C2 (0) or CUBIC_SPLINE (1), got "
+        raise InputError(f"kernel must be WENDLAND_C2 (0) or CUBIC_SPLINE (1), got "
                                   f"{kernel!r}")
     uf = ua[fluid]
     vf = va[fluid]
@@ -915,7 +915,7 @@ def bed_shear_stress(x: ArrayLike, y: ArrayLike, u: ArrayLike, v: ArrayLike, rho
     edges = _edges(x_edges)
     nu_f = real_scalar(nu, "nu", "kinematic viscosity in m^2/s")
     if nu_f < 0.0:
-        raise HydraulicInputError(f"nu must be >= 0 (kinematic viscosity in m^2/s), got {nu_f!r}")
+        raise InputError(f"nu must be >= 0 (kinematic viscosity in m^2/s), got {nu_f!r}")
     nut = np.full(n, real_scalar(nu_t, "nu_t", "eddy viscosity in m^2/s")) if np.ndim(nu_t) == 0 \
         else finite_array(nu_t, "nu_t", n)
     b = BAND_DX * dx_f if band is None else real_scalar(band, "band", "a length in m",
@@ -986,7 +986,7 @@ class SpecificEnergySeries:
         """Measure one state at time ``t`` [s] (later than the previous one); returns E [m]."""
         tf = real_scalar(t, "t", "time in s")
         if self._t and tf <= self._t[-1]:
-            raise HydraulicInputError(f"t = {tf!r} s must be later than the previous state "
+            raise InputError(f"t = {tf!r} s must be later than the previous state "
                                       f"({self._t[-1]!r} s)")
         f = section_flow(x, y, u, kind, mass, self.x_section, self.dx, self.bed_z, rho=rho,
                          **self.section_kw)
@@ -1009,7 +1009,7 @@ class SpecificEnergySeries:
         """Series of ``quantity`` ("depth" [m], "discharge" [m^2/s], "mean_velocity" [m/s],
         "energy" [m]), shape (N,)."""
         if quantity not in self._v:
-            raise HydraulicInputError(f"quantity must be one of {self._FIELDS}, got {quantity!r}")
+            raise InputError(f"quantity must be one of {self._FIELDS}, got {quantity!r}")
         return np.asarray(self._v[quantity], dtype=np.float64)
 
     def steady(self, window: float, rel_tol: float, quantity: str = "energy",
@@ -1062,7 +1062,7 @@ def surface_velocity(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike,
     m = edges.size - 1
     surf = np.asarray(eta, dtype=np.float64)
     if surf.shape != (m,):
-        raise HydraulicInputError(f"eta must have one entry per column ({m}), got shape "
+        raise InputError(f"eta must have one entry per column ({m}), got shape "
                                   f"{surf.shape}")
     w = real_scalar(band, "band", "surface layer thickness in m", positive=True)
     k = np.searchsorted(edges, xa, side="right") - 1
@@ -1090,7 +1090,7 @@ def _grad_factors(kernel: int, r: NDArray[np.float64], h: float) -> NDArray[np.f
             f = _ALPHA_CUBIC / h ** 4 * np.where(
                 q < 1.0, -3.0 + 2.25 * q, -0.75 * np.clip(2.0 - q, 0.0, None) ** 2 / q)
     else:
-        raise HydraulicInputError(f"kernel must be WENDLAND_C2 ({WENDLAND_C2}) or "
+        raise InputError(f"kernel must be WENDLAND_C2 ({WENDLAND_C2}) or "
                                   f"CUBIC_SPLINE ({CUBIC_SPLINE}), got {kernel!r}")
     return np.where((r > 0.0) & (q < 2.0), f, 0.0)
 
@@ -1148,7 +1148,7 @@ def wall_force(fluid: dict[str, ArrayLike], wall: dict[str, ArrayLike], mass: fl
             arrs.append(_per_particle(d["rho"], f"{name}['rho']", "density in kg/m^3", n))
             arrs.append(finite_array(d["p"], f"{name}['p']", n))
         except (KeyError, TypeError) as exc:
-            raise HydraulicInputError(f"{name} must map x, y, u, v, rho, p to arrays") from exc
+            raise InputError(f"{name} must map x, y, u, v, rho, p to arrays") from exc
         sets.append(arrs)
     (xf, yf, uf, vf, rf, pf), (xw, yw, uw, vw, rw, pw) = sets
     m = real_scalar(mass, "mass", "particle mass in kg/m", positive=True)
@@ -1159,7 +1159,7 @@ def wall_force(fluid: dict[str, ArrayLike], wall: dict[str, ArrayLike], mass: fl
     nu_f = np.full(xf.size, real_scalar(nu, "nu", "kinematic viscosity in m^2/s")) \
         if np.ndim(nu) == 0 else finite_array(nu, "nu", xf.size)
     if min(c, a, wv) < 0.0 or np.any(nu_f < 0.0):
-        raise HydraulicInputError("c0, alpha, nu and wall_viscosity must be >= 0")
+        raise InputError("c0, alpha, nu and wall_viscosity must be >= 0")
     if xf.size == 0 or xw.size == 0:
         return 0.0, 0.0
     pairs = cKDTree(np.column_stack([xf, yf])).sparse_distance_matrix(

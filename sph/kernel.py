@@ -30,7 +30,7 @@ import numbers
 
 from numba import njit
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 # Kernel kinds (ints so that the compiled particle loops can branch on them).
 WENDLAND_C2: int = 0
@@ -244,19 +244,19 @@ def _lattice_sum(kind: int, h_over_dx: float) -> float:
 
 
 def _real(value: object, name: str, what: str) -> float:
-    """``value`` as a finite float, or a HydraulicInputError naming ``name``."""
+    """``value`` as a finite float, or a InputError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise HydraulicInputError(f"{name} must be a real number ({what}), got {value!r}")
+        raise InputError(f"{name} must be a real number ({what}), got {value!r}")
     x = float(value)
     if not math.isfinite(x):
-        raise HydraulicInputError(f"{name} must be finite ({what}), got {x!r}")
+        raise InputError(f"{name} must be finite ({what}), got {x!r}")
     return x
 
 
 def _positive(value: object, name: str, what: str) -> float:
     x = _real(value, name, what)
     if x <= 0.0:
-        raise HydraulicInputError(f"{name} must be positive ({what}), got {x!r}")
+        raise InputError(f"{name} must be positive ({what}), got {x!r}")
     return x
 
 
@@ -280,19 +280,19 @@ def smoothing_length(dx: float, h_over_dx: float = H_OVER_DX_DEFAULT) -> float:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If ``dx`` is not a finite positive length or ``h_over_dx`` is outside ``[1.0, 2.5]``.
     """
     dx_f = _positive(dx, "particle spacing dx", "a length in m")
     ratio = _real(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
     if not H_OVER_DX_MIN <= ratio <= H_OVER_DX_MAX:
-        raise HydraulicInputError(
+        raise InputError(
             f"h_over_dx (smoothing length over particle spacing) must be in "
             f"[{H_OVER_DX_MIN}, {H_OVER_DX_MAX}], got {ratio!r}"
         )
     h = ratio * dx_f
     if not math.isfinite(h):
-        raise HydraulicInputError(f"particle spacing dx = {dx_f!r} m overflows h = h_over_dx dx")
+        raise InputError(f"particle spacing dx = {dx_f!r} m overflows h = h_over_dx dx")
     return h
 
 
@@ -313,14 +313,14 @@ def particle_mass(dx: float, rho0: float) -> float:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If ``dx`` or ``rho0`` is not finite and positive, or ``m`` overflows.
     """
     dx_f = _positive(dx, "particle spacing dx", "a length in m")
     rho_f = _positive(rho0, "reference density rho0", "in kg/m^3")
     m = rho_f * dx_f * dx_f
     if not math.isfinite(m) or m == 0.0:
-        raise HydraulicInputError(
+        raise InputError(
             f"particle mass rho0 dx^2 (rho0 = {rho_f!r} kg/m^3, dx = {dx_f!r} m) is not a "
             "representable positive number; rescale dx or rho0"
         )
@@ -332,12 +332,12 @@ def kernel_kind(name: str) -> int:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If ``name`` is not a kernel name; the message lists the valid names.
     """
     valid = ", ".join(repr(k) for k in KERNELS)
     if not isinstance(name, str) or name.strip().lower() not in KERNELS:
-        raise HydraulicInputError(f"kernel must be one of {valid}, got {name!r}")
+        raise InputError(f"kernel must be one of {valid}, got {name!r}")
     return KERNELS[name.strip().lower()]
 
 
@@ -365,18 +365,18 @@ def lattice_density_ratio(kind: int, h_over_dx: float) -> float:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If ``kind`` is unknown or ``h_over_dx`` is outside ``(0, 10]``.
     """
     if isinstance(kind, bool) or not isinstance(kind, numbers.Integral) or (
         int(kind) not in KERNELS.values()
     ):
-        raise HydraulicInputError(
+        raise InputError(
             f"kernel kind must be one of {sorted(KERNELS.values())} ({KERNELS}), got {kind!r}"
         )
     ratio = _positive(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
     if ratio > _LATTICE_H_OVER_DX_MAX:
-        raise HydraulicInputError(
+        raise InputError(
             f"h_over_dx must be at most {_LATTICE_H_OVER_DX_MAX} here, got {ratio!r}"
         )
     return float(_lattice_sum(int(kind), ratio))

@@ -90,7 +90,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 MAX_CELLS = 1 << 26  # 67 M cells: counts + cell_start would need 1 GiB; a larger grid is a typo
 PAIR_BLOCK = 512  # particles per parallel work item of the pair loops (module docstring)
@@ -126,19 +126,19 @@ class CellGrid:
         for name in ("xmin", "ymin", "cell"):
             v = getattr(self, name)
             if not isinstance(v, int | float | np.floating | np.integer) or not math.isfinite(v):
-                raise HydraulicInputError(f"CellGrid: {name} = {v!r} must be a finite number [m]")
+                raise InputError(f"CellGrid: {name} = {v!r} must be a finite number [m]")
             object.__setattr__(self, name, float(v))
         if self.cell <= 0.0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"CellGrid: cell = {self.cell!r} m must be > 0 (use the kernel support radius)"
             )
         for name in ("ncx", "ncy"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-                raise HydraulicInputError(f"CellGrid: {name} = {v!r} must be an integer >= 1")
+                raise InputError(f"CellGrid: {name} = {v!r} must be an integer >= 1")
             object.__setattr__(self, name, int(v))
         if self.ncx * self.ncy > MAX_CELLS:
-            raise HydraulicInputError(
+            raise InputError(
                 f"CellGrid: {self.ncx} x {self.ncy} cells exceed {MAX_CELLS}; increase cell "
                 f"(= {self.cell!r} m) or shrink the domain"
             )
@@ -153,20 +153,20 @@ class CellGrid:
 
         Raises
         ------
-        HydraulicInputError
+        InputError
             If a bound or `cell` is not finite, ``cell <= 0``, ``xmax < xmin`` or
             ``ymax < ymin``, or the grid would have more than ``MAX_CELLS`` cells.
         """
         for name, v in (("xmin", xmin), ("xmax", xmax), ("ymin", ymin), ("ymax", ymax),
                         ("cell", cell)):
             if not isinstance(v, int | float | np.floating | np.integer) or not math.isfinite(v):
-                raise HydraulicInputError(f"CellGrid.covering: {name} = {v!r} must be finite [m]")
+                raise InputError(f"CellGrid.covering: {name} = {v!r} must be finite [m]")
         if cell <= 0.0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"CellGrid.covering: cell = {cell!r} m must be > 0 (use the kernel support radius)"
             )
         if xmax < xmin or ymax < ymin:
-            raise HydraulicInputError(
+            raise InputError(
                 f"CellGrid.covering: empty box x in [{xmin!r}, {xmax!r}], y in [{ymin!r}, "
                 f"{ymax!r}]; swap the bounds"
             )
@@ -174,7 +174,7 @@ class CellGrid:
         fx = math.floor((xmax - xmin) / cell) + 3.0
         fy = math.floor((ymax - ymin) / cell) + 3.0
         if fx * fy > MAX_CELLS:
-            raise HydraulicInputError(
+            raise InputError(
                 f"CellGrid.covering: {fx:.0f} x {fy:.0f} cells exceed {MAX_CELLS}; increase "
                 f"cell (= {cell!r} m) or shrink the domain"
             )
@@ -444,9 +444,9 @@ class NeighbourSearch:
 
     def __init__(self, grid: CellGrid, n_max: int) -> None:
         if not isinstance(grid, CellGrid):
-            raise HydraulicInputError(f"NeighbourSearch: grid must be a CellGrid, got {grid!r}")
+            raise InputError(f"NeighbourSearch: grid must be a CellGrid, got {grid!r}")
         if isinstance(n_max, bool) or not isinstance(n_max, int | np.integer) or n_max < 1:
-            raise HydraulicInputError(f"NeighbourSearch: n_max = {n_max!r} must be an int >= 1")
+            raise InputError(f"NeighbourSearch: n_max = {n_max!r} must be an int >= 1")
         self.grid = grid
         self.n_max = int(n_max)
         self.n = 0
@@ -460,17 +460,17 @@ class NeighbourSearch:
     def _check_positions(self, x: np.ndarray, y: np.ndarray) -> int:
         for name, a in (("x", x), ("y", y)):
             if not isinstance(a, np.ndarray) or a.ndim != 1 or a.dtype != np.float64:
-                raise HydraulicInputError(
+                raise InputError(
                     f"NeighbourSearch: {name} must be a 1D float64 array of positions [m], got "
                     f"{type(a).__name__} {getattr(a, 'dtype', '')} {getattr(a, 'shape', '')}"
                 )
         n = x.shape[0]
         if y.shape[0] != n:
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch: x has {n} particles but y has {y.shape[0]}"
             )
         if n > self.n_max:
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch: {n} particles exceed n_max = {self.n_max}; create the search "
                 f"with a larger n_max"
             )
@@ -489,22 +489,22 @@ class NeighbourSearch:
         n = self._check_positions(x, y)
         for k, a in enumerate(others):
             if not isinstance(a, np.ndarray) or a.ndim != 1 or a.shape[0] != n:
-                raise HydraulicInputError(
+                raise InputError(
                     f"NeighbourSearch.sort: extra array {k} must be 1D with {n} entries, got "
                     f"{type(a).__name__} {getattr(a, 'shape', '')}"
                 )
             if a.dtype.hasobject:
-                raise HydraulicInputError(
+                raise InputError(
                     f"NeighbourSearch.sort: extra array {k} has dtype object; use a numeric dtype"
                 )
         for k, a in enumerate(arrays):
             if not a.flags.writeable:
-                raise HydraulicInputError(
+                raise InputError(
                     f"NeighbourSearch.sort: array {k} (x, y, extras...) is read-only; pass a "
                     f"writeable copy"
                 )
         if len({id(a) for a in arrays}) != len(arrays):
-            raise HydraulicInputError("NeighbourSearch.sort: the same array was passed twice")
+            raise InputError("NeighbourSearch.sort: the same array was passed twice")
         # one call per (dtype, contiguity): Numba indexes only tuples of one array type
         by_type: dict[tuple[np.dtype, bool], list[np.ndarray]] = {}
         for a in arrays:
@@ -539,7 +539,7 @@ class NeighbourSearch:
 
         Raises
         ------
-        HydraulicInputError
+        InputError
             On a NaN or infinite position (naming the first such particle), mismatched shapes,
             read-only arrays, or n > n_max.
         """
@@ -551,7 +551,7 @@ class NeighbourSearch:
         _, n, groups = plan
         bad = first_nonfinite(x, y)
         if bad >= 0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch.sort: particle {bad} has a non-finite position "
                 f"(x = {x[bad]!r}, y = {y[bad]!r}); the run has blown up (reduce the time "
                 f"step) or the initial condition is wrong"
@@ -589,18 +589,18 @@ class NeighbourSearch:
         if not isinstance(radius, int | float | np.floating | np.integer) or not (
             0.0 < radius < math.inf
         ):
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch: radius = {radius!r} m must be a finite number > 0"
             )
         if n != self.n:
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch: {n} particles but the last sort had {self.n}; call sort() "
                 f"on these arrays first"
             )
         if out is None:
             out = np.empty(n, dtype=np.int64)
         elif out.shape != (n,) or out.dtype != np.int64:
-            raise HydraulicInputError(
+            raise InputError(
                 f"NeighbourSearch: out must be int64 of shape ({n},), got {out.dtype} {out.shape}"
             )
         neighbour_counts(x, y, float(radius), self.cell_start, g.xmin, g.ymin, g.cell, g.ncx,

@@ -58,7 +58,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.jump_diagnostics import uniform_stream_depth
 from sph.kernel import particle_mass
 from sph.particles import hydrostatic_density
@@ -240,15 +240,15 @@ class OpenBoundaries:
         for name in ("y1", "v1", "dx", "tailwater", "rho0", "c0", "g"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"open boundaries: {name} = {val!r} must be > 0")
+                raise InputError(f"open boundaries: {name} = {val!r} must be > 0")
         if not self.x_in < self.x_out < self.x_end:
-            raise HydraulicInputError(
+            raise InputError(
                 f"open boundaries: need x_in < x_out < x_end, got {self.x_in}, {self.x_out}, "
                 f"{self.x_end} m")
         if self.columns < 3:
-            raise HydraulicInputError(f"open boundaries: columns = {self.columns} must be >= 3")
+            raise InputError(f"open boundaries: columns = {self.columns} must be >= 3")
         if self.outlet_depth not in OUTLET_DEPTHS:
-            raise HydraulicInputError(f"open boundaries: outlet_depth = {self.outlet_depth!r} "
+            raise InputError(f"open boundaries: outlet_depth = {self.outlet_depth!r} "
                                       f"must be one of {', '.join(OUTLET_DEPTHS)}")
         rows = max(1, round(self.y1 / self.dx))
         self.rows_y = self.bed_in + (np.arange(rows) + 0.5) * self.dx
@@ -282,7 +282,7 @@ class OpenBoundaries:
         p = sim.p
         buf = p.kind == INFLOW
         if not buf.any():
-            raise HydraulicInputError("open boundaries: the particle set has no INFLOW buffer")
+            raise InputError("open boundaries: the particle set has no INFLOW buffer")
         self.x_rear = float(np.min(p.x[buf]))
         self.n_fluid0 = int(np.count_nonzero(p.kind == FLUID))
         self.t0 = sim.t
@@ -482,7 +482,7 @@ class TailwaterController:
         for name in ("y_t0", "kp", "t_i"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"tailwater controller: {name} = {val!r} must be > 0")
+                raise InputError(f"tailwater controller: {name} = {val!r} must be > 0")
         self.y_t = self.y_t0
 
     def update(self, t: float, x_toe: float) -> float:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.physics import BOUNDARY, FLUID, GAMMA, REPULSIVE
 
 
@@ -73,7 +73,7 @@ class Particles:
         kept (they name particles across runs)."""
         keep = np.asarray(keep, dtype=bool)
         if keep.shape != (self.n,):
-            raise HydraulicInputError(f"subset: mask of shape {keep.shape}, expected ({self.n},)")
+            raise InputError(f"subset: mask of shape {keep.shape}, expected ({self.n},)")
         return Particles(**{f: getattr(self, f)[keep].copy() for f in
                             ("x", "y", "u", "v", "rho", "kind", "ids", "nx", "ny")})
 
@@ -93,7 +93,7 @@ def hydrostatic_density(depth: np.ndarray, rho0: float, c0: float, g: float) -> 
 
 def _check_dx(dx: float) -> float:
     if not (np.isfinite(dx) and dx > 0):
-        raise HydraulicInputError(f"dx must be a positive finite spacing in m, got {dx}")
+        raise InputError(f"dx must be a positive finite spacing in m, got {dx}")
     return float(dx)
 
 
@@ -108,7 +108,7 @@ def fluid_block(x0: float, y0: float, width: float, height: float, dx: float, rh
     nx = int(round(width / dx))
     ny = int(round(height / dx))
     if nx < 1 or ny < 1:
-        raise HydraulicInputError(f"a fluid block of {width} m x {height} m holds no particle "
+        raise InputError(f"a fluid block of {width} m x {height} m holds no particle "
                                   f"at dx = {dx} m")
     xs = x0 + (np.arange(nx) + 0.5) * dx
     ys = y0 + (np.arange(ny) + 0.5) * dx
@@ -132,7 +132,7 @@ def box_walls(x0: float, x1: float, y0: float, y1: float, dx: float, rho0: float
     """
     dx = _check_dx(dx)
     if layers < 1:
-        raise HydraulicInputError(f"layers must be >= 1, got {layers}")
+        raise InputError(f"layers must be >= 1, got {layers}")
     nx = int(round((x1 - x0) / dx))
     ny = int(round((y1 - y0) / dx))
     i = np.arange(-layers, nx + layers)

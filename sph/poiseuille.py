@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.particles import Particles, fluid_block
 from sph.physics import BOUNDARY, FLUID
 from sph.simulation import Domain, Scheme, Simulation
@@ -55,7 +55,7 @@ class Poiseuille:
         for name in ("width", "length", "nu", "force", "dx"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"{name} must be positive, got {val}")
+                raise InputError(f"{name} must be positive, got {val}")
 
     @property
     def u_max(self) -> float:

@@ -54,7 +54,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.neighbours import (
     PAIR_BLOCK,
     cell_coords,
@@ -184,21 +184,21 @@ def wall_line(x0: float, y0: float, x1: float, y1: float, db: float,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         On non-finite input, db <= 0, coincident end points or normal_side not +-1.
     """
     for name, v in (("x0", x0), ("y0", y0), ("x1", x1), ("y1", y1), ("db", db)):
         if not isinstance(v, int | float | np.floating | np.integer) or not math.isfinite(v):
-            raise HydraulicInputError(f"wall_line: {name} = {v!r} must be a finite number [m]")
+            raise InputError(f"wall_line: {name} = {v!r} must be a finite number [m]")
     if db <= 0.0:
-        raise HydraulicInputError(f"wall_line: db = {db!r} m must be > 0")
+        raise InputError(f"wall_line: db = {db!r} m must be > 0")
     if isinstance(normal_side, bool) or normal_side not in (1, -1):
-        raise HydraulicInputError(f"wall_line: normal_side = {normal_side!r} must be +1 or -1")
+        raise InputError(f"wall_line: normal_side = {normal_side!r} must be +1 or -1")
     dx = float(x1) - float(x0)
     dy = float(y1) - float(y0)
     length = math.hypot(dx, dy)
     if length == 0.0:
-        raise HydraulicInputError(
+        raise InputError(
             f"wall_line: the end points ({x0!r}, {y0!r}) and ({x1!r}, {y1!r}) coincide"
         )
     m = max(1, math.ceil(length / db - 1.0e-9))
@@ -240,14 +240,14 @@ def offset_polyline(points: np.ndarray, distance: float, normal_side: int = +1) 
     seg = np.diff(pts, axis=0)
     length = np.hypot(seg[:, 0], seg[:, 1])
     if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 2 or np.any(length == 0.0):
-        raise HydraulicInputError("offset_polyline: points must be (m >= 2, 2) with distinct "
+        raise InputError("offset_polyline: points must be (m >= 2, 2) with distinct "
                                   "consecutive vertices")
     n = normal_side * np.stack([-seg[:, 1], seg[:, 0]], axis=1) / length[:, None]
     shift = np.empty_like(pts)
     shift[0], shift[-1] = n[0], n[-1]
     dot = np.sum(n[:-1] * n[1:], axis=1)
     if np.any(dot <= -1.0 + 1e-9):
-        raise HydraulicInputError("offset_polyline: the polyline turns back on itself")
+        raise InputError("offset_polyline: the polyline turns back on itself")
     shift[1:-1] = (n[:-1] + n[1:]) / (1.0 + dot)[:, None]
     return pts - distance * shift
 
@@ -281,12 +281,12 @@ def wall_polyline(points: np.ndarray, db: float, normal_side: int = +1
     """
     pts = np.asarray(points, dtype=np.float64)
     if not (math.isfinite(db) and db > 0.0):
-        raise HydraulicInputError(f"wall_polyline: db = {db!r} m must be > 0")
+        raise InputError(f"wall_polyline: db = {db!r} m must be > 0")
     seg = np.diff(pts, axis=0)
     length = np.hypot(seg[:, 0], seg[:, 1])
     if pts.ndim != 2 or pts.shape[0] < 2 or np.any(length == 0.0) \
             or not np.all(np.isfinite(pts)):
-        raise HydraulicInputError("wall_polyline: points must be finite, (m >= 2, 2), with "
+        raise InputError("wall_polyline: points must be finite, (m >= 2, 2), with "
                                   "distinct consecutive vertices")
     cum = np.concatenate([[0.0], np.cumsum(length)])
     total = float(cum[-1])

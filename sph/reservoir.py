@@ -64,7 +64,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import belanger, critical_depth
 from reference.measurement import first_rise, time_statistics
 from sph.checkpoint import advance, restore
@@ -99,7 +99,7 @@ NU_WATER = 1.0e-6
 def _positive(name: str, value: float) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float) or not (
             math.isfinite(value) and value > 0):
-        raise HydraulicInputError(f"reservoir release: {name} = {value!r} must be a positive "
+        raise InputError(f"reservoir release: {name} = {value!r} must be a positive "
                                   "number")
 
 
@@ -197,37 +197,37 @@ class ReservoirRelease:
                      "basin_depth"):
             val = getattr(self, name)
             if not (isinstance(val, int | float) and math.isfinite(val) and val >= 0):
-                raise HydraulicInputError(f"reservoir release: {name} = {val!r} must be >= 0")
+                raise InputError(f"reservoir release: {name} = {val!r} must be >= 0")
         if self.viscosity not in VISCOSITY_MODELS:
-            raise HydraulicInputError(f"reservoir release: viscosity = {self.viscosity!r} must "
+            raise InputError(f"reservoir release: viscosity = {self.viscosity!r} must "
                                       f"be one of {', '.join(VISCOSITY_MODELS)} (the 'eddy' "
                                       "closure is the jump flume's)")
         if self.opening >= self.depth:
-            raise HydraulicInputError(
+            raise InputError(
                 f"reservoir release: gate opening {self.opening} m must be below the still-water "
                 f"depth {self.depth} m, or the gate holds no water back")
         for name in ("reservoir_length", "depth", "opening", "basin_length", "weir_height",
                      "basin_depth"):
             n = getattr(self, name) / self.dx
             if abs(n - round(n)) > 1e-6 * max(1.0, n):
-                raise HydraulicInputError(
+                raise InputError(
                     f"reservoir release: {name} = {getattr(self, name)} m is not a whole number "
                     f"of spacings dx = {self.dx} m ({n:.4g}); choose a dx that divides it "
                     "(e.g. 0.25, 0.2, 0.1 m for the Lopez case)")
         if round(self.opening / self.dx) < 2:
-            raise HydraulicInputError(
+            raise InputError(
                 f"reservoir release: dx = {self.dx} m leaves fewer than 2 particles in the gate "
                 f"opening {self.opening} m; use dx <= {self.opening / 2:g} m")
         if self.weir_height >= self.depth:
-            raise HydraulicInputError(
+            raise InputError(
                 f"reservoir release: weir height {self.weir_height} m must be below the "
                 f"still-water depth {self.depth} m, or no water can pass it")
         if self.basin_depth > self.weir_height:
-            raise HydraulicInputError(
+            raise InputError(
                 f"reservoir release: basin depth {self.basin_depth} m must not exceed the weir "
                 f"height {self.weir_height} m: still water above the crest would spill at t = 0")
         if self.output_every > self.t_end:
-            raise HydraulicInputError(
+            raise InputError(
                 f"reservoir release: output_every = {self.output_every} s exceeds t_end = "
                 f"{self.t_end} s")
 
@@ -310,7 +310,7 @@ class ReservoirRelease:
         return ParticleEstimate(area=float(self.n_fluid + self.n_basin), line=line, dx=dx)
 
     def check_resources(self, what: str = "SPH reservoir release") -> None:
-        """Refuse (HydraulicInputError) a release whose particles would not fit in memory."""
+        """Refuse (InputError) a release whose particles would not fit in memory."""
         check_memory(self.particle_estimate(), what, lambda d: (
             f"use dx >= {d:.2g} m (a divisor of the lengths) or a shorter reservoir "
             f"({self.reservoir_length:g} m) or basin ({self.basin_length:g} m)"))
@@ -320,7 +320,7 @@ class ReservoirRelease:
 
         Raises
         ------
-        HydraulicInputError
+        InputError
             If the particles would not fit in memory (:meth:`check_resources`).
         """
         self.check_resources()
@@ -821,24 +821,24 @@ def reservoir_from_case(case: Case, **overrides: Any) -> ReservoirRelease:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For a scene without a [reservoir], another control than a weir, a corrugated bed or
         repulsive boundaries (not modelled here).
     """
     sc = case.scene
     num = case.sph
     if sc.reservoir is None or sc.gate is None:
-        raise HydraulicInputError(f"scene {sc.name!r}: the reservoir release needs a "
+        raise InputError(f"scene {sc.name!r}: the reservoir release needs a "
                                   "[reservoir] and a [gate]")
     if sc.control.kind != "weir" or sc.control.height is None:
-        raise HydraulicInputError(
+        raise InputError(
             f"scene {sc.name!r}: the SPH reservoir release ends in a weir; [control] kind = "
             f"{sc.control.kind!r} is not modelled with a [reservoir]: use kind = 'weir'")
     if not sc.bed.is_smooth:
-        raise HydraulicInputError(f"scene {sc.name!r}: the SPH reservoir release has a smooth "
+        raise InputError(f"scene {sc.name!r}: the SPH reservoir release has a smooth "
                                   "bed; remove [bed] or use an [inflow] scene")
     if num.boundary != "dynamic":
-        raise HydraulicInputError(
+        raise InputError(
             f"scene {sc.name!r}: [numerics.sph] boundary = {num.boundary!r}: the reservoir "
             "release uses dynamic boundary particles")
     kw: dict[str, Any] = dict(

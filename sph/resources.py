@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 __all__ = [
     "BYTES_PER_PARTICLE",
@@ -118,7 +118,7 @@ def memory_limit() -> tuple[float, str]:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If ``$HJUMP_MEMORY_LIMIT`` is not a positive number of bytes.
     """
     raw = os.environ.get(ENV_LIMIT)
@@ -130,7 +130,7 @@ def memory_limit() -> tuple[float, str]:
         except ValueError:
             value = math.nan
         if not (math.isfinite(value) and value > 0):
-            raise HydraulicInputError(
+            raise InputError(
                 f"{ENV_LIMIT} = {raw!r} must be a positive number of bytes (suffix K, M, G or "
                 "T allowed, e.g. 8G)")
         return value, f"{ENV_LIMIT} = {raw.strip()}"
@@ -164,7 +164,7 @@ def check_memory(estimate: ParticleEstimate, what: str,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         With the estimate in particles and GiB, the limit and the suggestion, in one line.
     """
     limit, origin = memory_limit()
@@ -173,7 +173,7 @@ def check_memory(estimate: ParticleEstimate, what: str,
     dx_fit = _up2(estimate.spacing_for(limit / BYTES_PER_PARTICLE))
     hint = advice(dx_fit) if advice is not None else (
         f"use dx >= {dx_fit:.2g} m or a shorter domain")
-    raise HydraulicInputError(
+    raise InputError(
         f"{what}: about {estimate.total:.3g} particles at dx = {estimate.dx:.3g} m would need "
         f"about {estimate.bytes / GIB:.3g} GiB ({BYTES_PER_PARTICLE} bytes per particle), more "
         f"than the limit of {limit / GIB:.3g} GiB ({origin}); {hint} (set {ENV_LIMIT} to change "

@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.particles import Particles, hydrostatic_density
 from sph.physics import FLUID, REPULSIVE
 from sph.simulation import Callback, Domain, Scheme, Simulation
@@ -79,14 +79,14 @@ def settle(particles: Particles, scheme: Scheme, domain: Domain, t_settle: float
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If t_settle or tau is not a positive finite time.
     sph.simulation.SimulationError
         If the settling run fails its health check.
     """
     for name, val in (("t_settle", t_settle), ("tau", tau)):
         if not (math.isfinite(val) and val > 0):
-            raise HydraulicInputError(f"{name} must be a positive time in s, got {val}")
+            raise InputError(f"{name} must be a positive time in s, got {val}")
     last = [0.0]
 
     def damp(sim: Simulation) -> None:
@@ -155,7 +155,7 @@ def standoff(depth: float, scheme: Scheme, threads: int | None = None) -> float:
         return _STANDOFFS[key]
     rows = round(depth / scheme.dx) if math.isfinite(depth) else 0
     if rows < 3:
-        raise HydraulicInputError(f"standoff: depth = {depth!r} m must hold >= 3 rows of "
+        raise InputError(f"standoff: depth = {depth!r} m must hold >= 3 rows of "
                                   f"dx = {scheme.dx:g} m")
     if rows > STRIP_ROWS:
         coarse = replace(scheme, dx=scheme.dx * rows / STRIP_ROWS)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Protocol
 import numba
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.integrator import kick, kick_drift, predict, rate_maxima
 from sph.kernel import kernel_kind, particle_mass, smoothing_length
 from sph.mls import mls_filter
@@ -168,21 +168,21 @@ class Scheme:
         for name in ("c0", "rho0", "cfl", "max_density_error"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"{name} must be a positive finite number, got {val}")
+                raise InputError(f"{name} must be a positive finite number, got {val}")
         for name in ("alpha", "delta", "eps_xsph", "nu0", "wall_viscosity", "wall_delta"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val >= 0):
-                raise HydraulicInputError(f"{name} must be >= 0, got {val}")
+                raise InputError(f"{name} must be >= 0, got {val}")
         kernel_kind(self.kernel)
         if self.density_diffusion not in ("molteni", "fourtakas"):
-            raise HydraulicInputError(f"density_diffusion must be 'molteni' or 'fourtakas', "
+            raise InputError(f"density_diffusion must be 'molteni' or 'fourtakas', "
                                       f"got {self.density_diffusion!r}")
         if self.wall_pressure not in ("continuity", "extrapolated"):
-            raise HydraulicInputError(f"wall_pressure must be 'continuity' or 'extrapolated', "
+            raise InputError(f"wall_pressure must be 'continuity' or 'extrapolated', "
                                       f"got {self.wall_pressure!r}")
         smoothing_length(self.dx, self.h_over_dx)
         if int(self.mls_every) != self.mls_every or self.mls_every < 0:
-            raise HydraulicInputError(f"mls_every must be an integer >= 0, got {self.mls_every}")
+            raise InputError(f"mls_every must be an integer >= 0, got {self.mls_every}")
 
     @property
     def h(self) -> float:
@@ -309,7 +309,7 @@ class Simulation:
         # the step in which it was set
         self.stop_requested = False
         if threads is not None and threads < 1:
-            raise HydraulicInputError(f"threads must be >= 1, got {threads}")
+            raise InputError(f"threads must be >= 1, got {threads}")
         # applied around each run() and restored after it (Numba's setting is process-wide)
         self.threads = (numba.get_num_threads() if threads is None
                         else min(threads, numba.config.NUMBA_NUM_THREADS))
@@ -322,7 +322,7 @@ class Simulation:
         self.repulsive = bool(np.any(particles.kind == REPULSIVE))
         self.extrapolate_walls = scheme.wall_pressure == "extrapolated"
         if domain.periodic and scheme.mls_every:
-            raise HydraulicInputError("the MLS density filter does not handle periodic domains "
+            raise InputError("the MLS density filter does not handle periodic domains "
                                       "yet: set mls_every = 0 there")
         cell = CELL_OVER_H * h
         if domain.periodic:
@@ -331,7 +331,7 @@ class Simulation:
             ncx = int(domain.period_x // cell)
             need = 2 * stencil_reach(2.0 * h, domain.period_x / max(ncx, 1)) + 1
             if ncx < need:
-                raise HydraulicInputError(f"period_x = {domain.period_x} m must hold at least "
+                raise InputError(f"period_x = {domain.period_x} m must hold at least "
                                           f"{need} cells of {cell:.3g} m (= 2.5 times the kernel "
                                           f"support 2h = {2 * h:.3g} m)")
             full = CellGrid.covering(domain.xmin, domain.xmax, domain.ymin - margin,
@@ -602,7 +602,7 @@ class Simulation:
         """Advance to t_end [s] (or until a callback sets ``stop_requested``); callbacks fire
         on their schedules; returns the run's stats."""
         if not (math.isfinite(t_end) and t_end > self.t):
-            raise HydraulicInputError(f"t_end must be after the current time {self.t} s")
+            raise InputError(f"t_end must be after the current time {self.t} s")
         previous = numba.get_num_threads()
         numba.set_num_threads(self.threads)
         guard = (self.checkpointer.signals() if self.checkpointer is not None

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 # the summary's stop_reason values
 CONVERGED = "converged"
@@ -76,11 +76,11 @@ class SteadyStop:
         for name in ("window", "average", "batch", "toe_tol", "drift_tol", "y2_tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise HydraulicInputError(f"steady stop: {name} = {v!r} must be > 0")
+                raise InputError(f"steady stop: {name} = {v!r} must be > 0")
         if not (math.isfinite(self.t_min) and self.t_min >= 0):
-            raise HydraulicInputError(f"steady stop: t_min = {self.t_min!r} must be >= 0 s")
+            raise InputError(f"steady stop: t_min = {self.t_min!r} must be >= 0 s")
         if self.batch * MIN_BATCHES > self.average * (1 + 1e-9):
-            raise HydraulicInputError(
+            raise InputError(
                 f"steady stop: batch = {self.batch:g} s must be <= average / {MIN_BATCHES} = "
                 f"{self.average / MIN_BATCHES:g} s (a standard error needs {MIN_BATCHES} "
                 "batch means)")

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.particles import Particles, box_walls, fluid_block, repulsive_box
 from sph.physics import FLUID
 from sph.settle import settle
@@ -60,19 +60,19 @@ class HydrostaticTank:
         for name in ("width", "depth", "dx"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):
-                raise HydraulicInputError(f"{name} must be a positive length in m, got {val}")
+                raise InputError(f"{name} must be a positive length in m, got {val}")
         if self.boundary not in ("dynamic", "repulsive"):
-            raise HydraulicInputError(f"boundary must be dynamic or repulsive, got "
+            raise InputError(f"boundary must be dynamic or repulsive, got "
                                       f"{self.boundary!r}")
         if self.settle_time is not None and not (math.isfinite(self.settle_time)
                                                  and self.settle_time >= 0):
-            raise HydraulicInputError(f"settle_time must be >= 0 (units of sqrt(H/g)), got "
+            raise InputError(f"settle_time must be >= 0 (units of sqrt(H/g)), got "
                                       f"{self.settle_time}")
         if not (math.isfinite(self.settle_tau) and self.settle_tau > 0):
-            raise HydraulicInputError(f"settle_tau must be > 0 (units of sqrt(H/g)), got "
+            raise InputError(f"settle_tau must be > 0 (units of sqrt(H/g)), got "
                                       f"{self.settle_tau}")
         if self.dx > self.depth / 8:
-            raise HydraulicInputError(f"dx = {self.dx} m leaves fewer than 8 particles over the "
+            raise InputError(f"dx = {self.dx} m leaves fewer than 8 particles over the "
                                       f"depth {self.depth} m")
 
     @property

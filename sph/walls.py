@@ -37,7 +37,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.particles import Particles, hydrostatic_density
 from sph.physics import BOUNDARY
 
@@ -47,17 +47,17 @@ _EPS_TURN = 1e-12  # |sin(turning angle)| below which a vertex counts as straigh
 def _check_points(points: np.ndarray, dx: float) -> np.ndarray:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise HydraulicInputError(f"points must be an (m, 2) array of vertices in m, got shape "
+        raise InputError(f"points must be an (m, 2) array of vertices in m, got shape "
                                   f"{pts.shape}")
     if pts.shape[0] < 2:
-        raise HydraulicInputError(f"points must hold at least 2 vertices of the wall polyline, "
+        raise InputError(f"points must hold at least 2 vertices of the wall polyline, "
                                   f"got {pts.shape[0]}")
     if not np.all(np.isfinite(pts)):
-        raise HydraulicInputError("points (wall polyline vertices in m) contain NaN or inf")
+        raise InputError("points (wall polyline vertices in m) contain NaN or inf")
     seg = np.hypot(*np.diff(pts, axis=0).T)
     bad = np.flatnonzero(seg <= 1e-9 * dx)
     if bad.size:
-        raise HydraulicInputError(f"wall polyline segment {bad[0]} has zero length (vertices "
+        raise InputError(f"wall polyline segment {bad[0]} has zero length (vertices "
                                   f"{bad[0]} and {bad[0] + 1} coincide); remove duplicates")
     return pts
 
@@ -190,16 +190,16 @@ def polyline_walls(points: np.ndarray, dx: float, rho0: float, layers: int = 3,
         (radial on the corner arcs).
     """
     if not (np.isfinite(dx) and dx > 0):
-        raise HydraulicInputError(f"dx must be a positive finite spacing in m, got {dx}")
+        raise InputError(f"dx must be a positive finite spacing in m, got {dx}")
     dx = float(dx)
     if int(layers) != layers or layers < 1:
-        raise HydraulicInputError(f"layers must be an integer >= 1, got {layers}")
+        raise InputError(f"layers must be an integer >= 1, got {layers}")
     if side not in (1, -1):
-        raise HydraulicInputError(f"side must be +1 or -1, got {side}")
+        raise InputError(f"side must be +1 or -1, got {side}")
     if not (np.isfinite(rho0) and rho0 > 0):
-        raise HydraulicInputError(f"rho0 must be a positive density in kg/m^3, got {rho0}")
+        raise InputError(f"rho0 must be a positive density in kg/m^3, got {rho0}")
     if surface is not None and not (np.isfinite(c0) and c0 > 0):
-        raise HydraulicInputError(f"c0 must be a positive speed of sound in m/s for a "
+        raise InputError(f"c0 must be a positive speed of sound in m/s for a "
                                   f"hydrostatic density, got {c0}")
     pts = _check_points(points, dx)
     seg = np.diff(pts, axis=0)
@@ -213,7 +213,7 @@ def polyline_walls(points: np.ndarray, dx: float, rho0: float, layers: int = 3,
     turn[1:-1] = side * cross
     rev = np.flatnonzero((dot < 0) & (np.abs(cross) < 1e-9))
     if rev.size:
-        raise HydraulicInputError(f"wall polyline reverses direction at vertex {rev[0] + 1}; "
+        raise InputError(f"wall polyline reverses direction at vertex {rev[0] + 1}; "
                                   f"a zero-thickness spike has no inside")
     xs, ys, nxs, nys = [], [], [], []
     for k in range(int(layers)):

@@ -22,7 +22,7 @@ import time
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
-from reference.errors import HydraulicInputError, OutputError, SolverError
+from reference.errors import InputError, OutputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from sph.checkpoint import RunInterrupted
 from validation.output_folder import check_output_folder, output_error
@@ -86,7 +86,7 @@ def check_ranges(args: argparse.Namespace) -> None:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         ``--option = value must be ...`` for NaN, inf or a value out of range.
     """
     for dest in ("y1", "froude", "v1", "tailwater", "manning", "length", "dx", "cells",
@@ -94,7 +94,7 @@ def check_ranges(args: argparse.Namespace) -> None:
         value = getattr(args, dest, None)
         # argparse passes "--a=--" on as a list, not through type=float
         if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
-            raise HydraulicInputError(f"--{dest.replace('_', '-')} = {value!r} is not a number")
+            raise InputError(f"--{dest.replace('_', '-')} = {value!r} is not a number")
     for (command, dest), (lo, inclusive, hi) in _RANGES.items():
         value = getattr(args, dest, None) if args.command == command else None
         if value is None:
@@ -105,7 +105,7 @@ def check_ranges(args: argparse.Namespace) -> None:
             rng = f"{'>=' if inclusive else '>'} {lo:g}" + (f" and <= {hi:g}" if hi else "")
             name = "--froude (F1)" if dest == "froude" else f"--{dest.replace('_', '-')}"
             why = ": F1 <= 1 is a subcritical inflow, no jump" if dest == "froude" else ""
-            raise HydraulicInputError(f"{name} = {value!r} must be finite and "
+            raise InputError(f"{name} = {value!r} must be finite and "
                                       f"{rng}{_UNITS.get(dest, '')}{why}")
 
 
@@ -113,15 +113,15 @@ def _inflow(args: argparse.Namespace) -> tuple[float, float]:
     if args.v1 is not None:
         f1 = args.v1 / math.sqrt(GRAVITY * args.y1)
         if not f1 > 1.0:
-            raise HydraulicInputError(
+            raise InputError(
                 f"--v1 = {args.v1!r} m/s with --y1 = {args.y1!r} m gives F1 = {f1:.3g}: the "
                 f"inflow must be supercritical, --v1 > sqrt(g y1) = "
                 f"{math.sqrt(GRAVITY * args.y1):.4g} m/s")
         return args.y1, args.v1
     if not (math.isfinite(args.y1) and args.y1 > 0):
-        raise HydraulicInputError(f"y1 must be a positive finite depth in m, got {args.y1}")
+        raise InputError(f"y1 must be a positive finite depth in m, got {args.y1}")
     if not (math.isfinite(args.froude) and args.froude > 0):
-        raise HydraulicInputError(f"F1 (--froude) must be a positive finite number, got "
+        raise InputError(f"F1 (--froude) must be a positive finite number, got "
                                   f"{args.froude}")
     return args.y1, float(velocity_from_froude(args.froude, args.y1, GRAVITY))
 
@@ -131,16 +131,16 @@ def jump_result(args: argparse.Namespace) -> dict[str, Any]:
     t0 = time.perf_counter()
     y1, v1 = _inflow(args)
     if args.bed != "smooth" and args.method != "sph":
-        raise HydraulicInputError(f"--bed {args.bed} needs --method sph (Belanger and the 1D "
+        raise InputError(f"--bed {args.bed} needs --method sph (Belanger and the 1D "
                                   "model have a flat bed)")
     if args.method == "sph":
         return _jump_sph(args, y1, v1)
     for name in ("dx", "t_end", "stop"):
         if getattr(args, name) is not None:
-            raise HydraulicInputError(f"--{name.replace('_', '-')} needs --method sph")
+            raise InputError(f"--{name.replace('_', '-')} needs --method sph")
     if args.method == "belanger":
         if args.tailwater is not None or args.manning:
-            raise HydraulicInputError(
+            raise InputError(
                 "--tailwater and --manning need --method swe1d (Belanger's relation is for a "
                 "frictionless horizontal channel and gives the tailwater itself)"
             )
@@ -175,7 +175,7 @@ def _jump_sph(args: argparse.Namespace, y1: float, v1: float) -> dict[str, Any]:
 
     for name in ("manning", "length", "t_max"):
         if getattr(args, name):
-            raise HydraulicInputError(f"--{name.replace('_', '-')} is for --method swe1d")
+            raise InputError(f"--{name.replace('_', '-')} is for --method swe1d")
     base = load_case(DATA_DIR / "scenes" / f"{args.bed}_f4.toml").to_dict()
     base["inflow"] = {"y1": y1, "v1": v1}
     base["channel"] = {"length": max(60.0 * y1, base["channel"]["length"] * y1 / 0.1)}
@@ -241,14 +241,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     case, resume = _resumed_case(args) if args.resume else (None, None)
     if case is None:
         if args.scene is None:
-            raise HydraulicInputError("run: give a SCENE file (or --resume DIR)")
+            raise InputError("run: give a SCENE file (or --resume DIR)")
         case = load_case(args.scene)
     if args.method is None:
         args.method = _default_method(case, args)
     if args.method == "sph":
         case = _with_stop(case, args)
     elif args.t_end is not None or args.stop is not None:
-        raise HydraulicInputError("--t-end and --stop are for --method sph")
+        raise InputError("--t-end and --stop are for --method sph")
     out = args.out if args.out else args.resume
     progress = SimProgress(f"{args.method} {case.scene.name}") if args.method == "sph" else (
         Progress(f"swe1d {case.scene.name}") if args.method == "swe1d" else None)
@@ -272,7 +272,7 @@ def _default_method(case: Any, args: argparse.Namespace) -> str:
         return "sph"
     try:
         case.jump_scene()
-    except HydraulicInputError as exc:
+    except InputError as exc:
         method, why = "sph", f"the 1D model cannot represent the scene: {exc}"
     else:
         method, why = "swe1d", "the cheapest method that represents the scene; --method sph " \
@@ -290,7 +290,7 @@ def _with_stop(case: Any, args: argparse.Namespace) -> Any:
     if not given:
         return case
     if getattr(args, "resume", None):
-        raise HydraulicInputError("--t-end and --stop set up a new run; a resumed run keeps "
+        raise InputError("--t-end and --stop set up a new run; a resumed run keeps "
                                   "its checkpoint's")
     return replace(case, sph=replace(case.sph, **given))
 
@@ -304,7 +304,7 @@ def _checkpoint_options(args: argparse.Namespace) -> dict[str, float | None]:
         if v is None:
             continue
         if not (math.isfinite(v) and v >= 0):
-            raise HydraulicInputError(f"--{name.replace('_', '-')} = {v!r} must be >= 0 "
+            raise InputError(f"--{name.replace('_', '-')} = {v!r} must be >= 0 "
                                       "(s; 0 = off)")
         out[key] = None if v == 0 else v
     return out
@@ -316,15 +316,15 @@ def _resumed_case(args: argparse.Namespace) -> tuple[Any, str]:
     from sph.checkpoint import CHECKPOINT_FILE, load_checkpoint
 
     if args.method not in (None, "sph"):
-        raise HydraulicInputError(f"--resume continues an SPH run; --method is {args.method}")
+        raise InputError(f"--resume continues an SPH run; --method is {args.method}")
     got = load_checkpoint(args.resume, ("flume", "reservoir"))
     case = got.extra.get("case")
     if case is None:
-        raise HydraulicInputError(f"--resume {args.resume}: {CHECKPOINT_FILE} holds no scene")
+        raise InputError(f"--resume {args.resume}: {CHECKPOINT_FILE} holds no scene")
     if args.scene is not None:
         given = load_case(args.scene)
         if given.key() != case.key():
-            raise HydraulicInputError(
+            raise InputError(
                 f"--resume {args.resume}: the checkpoint is of another scene or numerics "
                 f"(key {case.key()}) than {args.scene} (key {given.key()}); drop SCENE to "
                 "resume the checkpoint's own")
@@ -379,7 +379,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from validation.report import write_report
 
     if args.quick and args.suite not in (None, "quick"):
-        raise HydraulicInputError(f"--quick (deprecated: --suite quick) contradicts --suite "
+        raise InputError(f"--quick (deprecated: --suite quick) contradicts --suite "
                                   f"{args.suite}")
     if args.quick:
         sys.stderr.write("hjump: --quick is deprecated; use --suite quick\n")
@@ -446,7 +446,7 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
     from validation.sph_suite import front_error
 
     if args.threads is not None and args.threads < 1:
-        raise HydraulicInputError(f"--threads must be >= 1, got {args.threads}")
+        raise InputError(f"--threads must be >= 1, got {args.threads}")
     # repulsive walls: the column is settled behind a gate first (sph.dambreak, sph.settle)
     from sph.checkpoint import Checkpointer
 
@@ -631,7 +631,7 @@ def _dispatch(args: argparse.Namespace) -> int:
     try:
         check_ranges(args)
         if getattr(args, "profile", False) and args.method != "swe1d":
-            raise HydraulicInputError("--profile needs --method swe1d")
+            raise InputError("--profile needs --method swe1d")
         out = _out_folder(args)
         if out is not None:
             check_output_folder(out)
@@ -641,7 +641,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise
         except OSError as exc:  # a write failed (disk full, folder gone read-only)
             raise output_error(exc, out) from exc
-    except (HydraulicInputError, SolverError, OutputError) as exc:
+    except (InputError, SolverError, OutputError) as exc:
         args.error_message = " ".join(str(exc).splitlines())  # one line; for the manifest too
         sys.stderr.write(f"hjump: error: {args.error_message}\n")
         return EXIT_ERROR

@@ -2,7 +2,7 @@
 
 Each method runs through :func:`validation.run_scene.run_case` (so its answer has the keys of
 ``hjump run --json``). A method that refuses the scene or fails (a
-:class:`~reference.errors.HydraulicInputError` or :class:`~reference.errors.SolverError`, e.g.
+:class:`~reference.errors.InputError` or :class:`~reference.errors.SolverError`, e.g.
 the 1D model on a corrugated bed) is recorded as ``{"error": "<message>"}`` and the others go
 on. The differences are taken against one reference per quantity (see :data:`QUANTITIES`):
 Belanger's answer for the scene's nominal inflow (``y2``, ``E_L/E1``, the tailwater), the
@@ -23,7 +23,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.hydraulics import belanger, jump_length
 from reference.scene import Case
 from sph.atomic import atomic_open, atomic_write_text
@@ -61,7 +61,7 @@ def parse_methods(text: str | None) -> list[str]:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For an unknown or repeated name.
     """
     if not text:
@@ -69,12 +69,12 @@ def parse_methods(text: str | None) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     for n in names:
         if n not in METHODS:
-            raise HydraulicInputError(f"--methods: unknown method {n!r}; use a comma-separated "
+            raise InputError(f"--methods: unknown method {n!r}; use a comma-separated "
                                       f"list of {', '.join(METHODS)}")
     if len(set(names)) != len(names):
-        raise HydraulicInputError(f"--methods {text!r} names a method twice")
+        raise InputError(f"--methods {text!r} names a method twice")
     if not names:
-        raise HydraulicInputError("--methods is empty; give e.g. belanger,swe1d")
+        raise InputError("--methods is empty; give e.g. belanger,swe1d")
     return names
 
 
@@ -168,19 +168,19 @@ def compare_case(case: Case, methods: Sequence[str] = METHODS,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For an unknown method name (failures of a method are recorded, not raised).
     """
     for m in methods:
         if m not in METHODS:
-            raise HydraulicInputError(f"method {m!r} must be one of {', '.join(METHODS)}")
+            raise InputError(f"method {m!r} must be one of {', '.join(METHODS)}")
     results: dict[str, Any] = {}
     for m in methods:
         cb = progress(m) if progress is not None else None
         sub = Path(out_dir) / m if out_dir is not None else None
         try:
             results[m] = run_case(case, m, out_dir=sub, progress=cb)
-        except (HydraulicInputError, SolverError) as exc:
+        except (InputError, SolverError) as exc:
             results[m] = {"error": str(exc)}
         finally:
             if cb is not None and hasattr(cb, "close"):

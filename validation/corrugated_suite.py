@@ -125,10 +125,10 @@ def published_ranges(data: Any = None) -> dict[str, Any]:
 
     Raises
     ------
-    reference.errors.HydraulicInputError
+    reference.errors.InputError
         If a claim has no number in any corrugated row.
     """
-    from reference.errors import HydraulicInputError
+    from reference.errors import InputError
 
     d = corrugated_bed_findings() if data is None else data
     corr = [i for i, b in enumerate(d["bed_type"]) if "corrugated" in str(b)]
@@ -144,7 +144,7 @@ def published_ranges(data: Any = None) -> dict[str, Any]:
             elif text.strip():
                 words.append(entry)
         if not vals:
-            raise HydraulicInputError(f"findings: no number for the {label} in any corrugated "
+            raise InputError(f"findings: no number for the {label} in any corrugated "
                                       "row")
         lo, hi = min(v["value"] for v in vals), max(v["value"] for v in vals)
         if lo == hi:
@@ -386,9 +386,9 @@ def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None =
 
     path = SCENES_DIR / f"{bed}_f4.toml"
     if bed not in BEDS:
-        from reference.errors import HydraulicInputError
+        from reference.errors import InputError
 
-        raise HydraulicInputError(f"bed {bed!r} must be one of {', '.join(BEDS)}")
+        raise InputError(f"bed {bed!r} must be one of {', '.join(BEDS)}")
     case = with_sph_numerics(load_case(path), particles_per_y1=particles_per_y1,
                              viscosity=viscosity, boundary=boundary, mls_every=mls_every,
                              stop="fixed")
@@ -449,11 +449,11 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
         ``total_wall_time_s``; a run the health check stopped (or one the flume refused
         during the run): ``{"bed", ..., "error": message}``.
     """
-    from reference.errors import HydraulicInputError, SolverError
+    from reference.errors import InputError, SolverError
     from validation.run_scene import run_sph_flume, with_sph_numerics
 
     if not (_finite(t_end, average) and 0 < average < t_end):
-        raise HydraulicInputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
+        raise InputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
                                   f"t_end ({t_end!r} s)")
     case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater, boundary,
                          mls_every)
@@ -470,7 +470,7 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
         probe, kw = vorticity_probe(flume, t_end, average)
     try:
         res = run_sph_flume(case, flume, progress=progress, **kw).result
-    except (SolverError, HydraulicInputError) as exc:  # one failed run, not the suite
+    except (SolverError, InputError) as exc:  # one failed run, not the suite
         return {"bed": bed, "scene": sc.name, "F1_nominal": f1_nom, **params,
                 "error": str(exc), "total_wall_time_s": time.perf_counter() - t0}
     vort = probe.result(res.fields) if probe is not None else None

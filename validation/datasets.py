@@ -72,8 +72,8 @@ def corrugated_bed_findings(data_dir: Path = DATA_DIR) -> Dataset:
     """
     path = data_dir / CORRUGATED_FINDINGS
     if not path.is_file():
-        from reference.errors import HydraulicInputError
+        from reference.errors import InputError
 
-        raise HydraulicInputError(f"corrugated-bed findings not found at {path} (a copy of "
+        raise InputError(f"corrugated-bed findings not found at {path} (a copy of "
                                   "../shared/data/corrugated_bed_findings.csv)")
     return load(CORRUGATED_FINDINGS, data_dir)

@@ -79,15 +79,15 @@ def froude_case(f1: float, base: Any = None) -> Any:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For F1 <= 1 or not finite.
     """
-    from reference.errors import HydraulicInputError
+    from reference.errors import InputError
     from reference.hydraulics import conjugate_depth_downstream
     from reference.scene import case_from_dict, load_case
 
     if not (isinstance(f1, int | float) and math.isfinite(f1) and f1 > 1.0):
-        raise HydraulicInputError(f"froude suite: F1 = {f1!r} must be a number > 1")
+        raise InputError(f"froude suite: F1 = {f1!r} must be a number > 1")
     case = load_case(SCENE) if base is None else base
     d = case.to_dict()
     y1, g = d["inflow"]["y1"], d["fluid"]["g"]
@@ -126,7 +126,7 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
         ``error`` (the health check's message, or why the measurement failed) and
         ``wall_time_s`` for a failed run.
     """
-    from reference.errors import HydraulicInputError, SolverError
+    from reference.errors import InputError, SolverError
     from sph.flume import flume_from_case
     from validation.run_scene import run_sph_flume, with_sph_numerics
 
@@ -142,7 +142,7 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
         res = run_sph_flume(case, flume, progress=progress).result
     except SolverError as exc:
         return base | {"error": str(exc), "wall_time_s": time.perf_counter() - t0}
-    except HydraulicInputError as exc:
+    except InputError as exc:
         # measured at F1 = 8, 5 per y1, 3 s: the run finished, the jump drowned at the gate
         # and the inflow read between gate and toe was subcritical (F1 = 0.79), so
         # sph.flume.summarise's Belanger of it raised: a failed point, with what happened
@@ -159,12 +159,12 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
 def run_swe1d_point(f1: float) -> dict[str, Any]:
     """The 1D model on :func:`froude_case` (``run_case(case, "swe1d")``); a failure gives
     ``{"error": message}``."""
-    from reference.errors import HydraulicInputError, SolverError
+    from reference.errors import InputError, SolverError
     from validation.run_scene import run_case
 
     try:
         return run_case(froude_case(f1), "swe1d")
-    except (HydraulicInputError, SolverError) as exc:
+    except (InputError, SolverError) as exc:
         return {"error": str(exc)}
 
 

@@ -207,7 +207,7 @@ def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
         scene's nominal inflow) and ``differences: {method: {quantity: {abs, rel,
         reference}}}``; plus ``sph_settings`` (dx, t_end, average, viscosity).
     """
-    from reference.errors import HydraulicInputError, SolverError
+    from reference.errors import InputError, SolverError
     from reference.scene import load_case
     from validation.compare import REFERENCE, differences, reference_values
     from validation.run_scene import run_case
@@ -217,7 +217,7 @@ def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
     for m in ("belanger", "swe1d"):
         try:
             methods[m] = run_case(case, m)
-        except (HydraulicInputError, SolverError) as exc:
+        except (InputError, SolverError) as exc:
             methods[m] = {"error": str(exc)}
     if "error" in sph:
         methods["sph"] = {"error": sph["error"]}
@@ -319,9 +319,9 @@ def suite_plan(suite_name: str = "quick", log: bool = False) -> list[Suite]:
     list of Suite
     """
     if suite_name not in SUITES:
-        from reference.errors import HydraulicInputError
+        from reference.errors import InputError
 
-        raise HydraulicInputError(f"report suite {suite_name!r} must be one of "
+        raise InputError(f"report suite {suite_name!r} must be one of "
                                   f"{', '.join(SUITES)}")
     quick = suite_name == "quick"
     stoker_cells = [50, 100, 200] if quick else [100, 200, 400, 800]
@@ -478,9 +478,9 @@ def run_suites(suite_name: str = "quick", log: bool = False,
     if names is not None:
         unknown = set(names) - {s.name for s in plan}
         if unknown:
-            from reference.errors import HydraulicInputError
+            from reference.errors import InputError
 
-            raise HydraulicInputError(f"unknown report suite(s) {', '.join(sorted(unknown))}")
+            raise InputError(f"unknown report suite(s) {', '.join(sorted(unknown))}")
         wanted = set(names)
         for s in reversed(plan):
             if s.name in wanted:

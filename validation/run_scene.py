@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.hydraulics import belanger
 from reference.scene import Case
 from sph.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
@@ -162,7 +162,7 @@ def with_sph_numerics(case: Case, **changes: Any) -> Case:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For a value the scene file would refuse (:class:`reference.scene.SphNumerics`).
     """
     from dataclasses import replace
@@ -218,7 +218,7 @@ def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None =
     SolverError
         The health check stopped the run (its message; with `out_dir` the last state is
         saved there).
-    HydraulicInputError
+    InputError
         For a case or settings the flume refuses.
     OutputError
         Too little room in `out_dir`.
@@ -344,10 +344,10 @@ def run_case(case: Case, method: str, out_dir: str | Path | None = None,
 
     `checkpoint` and `resume` apply to SPH (:func:`run_sph`)."""
     if method not in METHODS:
-        raise HydraulicInputError(f"method {method!r} must be one of {', '.join(METHODS)}")
+        raise InputError(f"method {method!r} must be one of {', '.join(METHODS)}")
     if method == "belanger":
         if case.scene.inflow is None:
-            raise HydraulicInputError(f"scene {case.scene.name!r}: Belanger needs an [inflow]")
+            raise InputError(f"scene {case.scene.name!r}: Belanger needs an [inflow]")
         res = run_belanger(case)
     elif method == "swe1d":
         res = run_swe1d(case, progress, out_dir)

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from reference.measurement import locate_shock
 from reference.swe1d import Boundary, Grid, Numerics, run
@@ -492,7 +492,7 @@ def swe1d_run(F1: float, courant: float, tvd: str = "characteristic", fixed_dt: 
         numerics = Numerics(courant=min(courant, 1.0) if fixed_dt else courant, dt=dt, tvd=tvd)
         res = run(state, Boundary.inflow(y1, b.q), Boundary.depth(b.y2), t_end=t_max,
                   numerics=numerics)
-    except HydraulicInputError as exc:
+    except InputError as exc:
         return row | {"error": str(exc), "refused": True, "wall_time_s": 0.0}
     except SolverError as exc:
         return row | {"error": str(exc).splitlines()[0],

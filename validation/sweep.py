@@ -13,7 +13,7 @@ Results are stored by the client, one file per task, at ``<out>/cases/<key>-<met
 of the other methods are reset to their defaults (:func:`method_case`), so sweeping the SPH
 resolution runs the 1D model and Belanger once. A rerun skips every stored task; an
 interrupted sweep resumes with the tasks that have no file. A failure the method reports
-(:class:`~reference.errors.HydraulicInputError`: it refuses the scene;
+(:class:`~reference.errors.InputError`: it refuses the scene;
 :class:`~reference.errors.SolverError`: the run failed its health check) is stored like a
 result and not run again, since the same input gives the same failure (``retry_failed`` runs
 them again, e.g. after a code change); any other exception (a bug, a worker that died) is
@@ -43,7 +43,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.scene import Case, SphNumerics, Swe1dNumerics, case_from_dict, load_case
 from sph.atomic import atomic_open, atomic_write_text
 from validation.run_scene import METHODS, run_case
@@ -83,7 +83,7 @@ def _flatten(where: str, table: dict[str, Any], prefix: str = "") -> dict[str, A
     for k, v in table.items():
         path = f"{prefix}.{k}" if prefix else k
         if any(not part.strip() for part in path.split(".")):
-            raise HydraulicInputError(f"[{where}] key {path!r} has an empty part; write "
+            raise InputError(f"[{where}] key {path!r} has an empty part; write "
                                       "dotted keys like \"inflow.F1\"")
         if isinstance(v, dict):
             out.update(_flatten(where, v, path))
@@ -113,7 +113,7 @@ def apply_key(d: dict[str, Any], dotted: str, value: Any) -> None:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If a part of the path on the way is not a table.
     """
     parts = dotted.split(".")
@@ -121,7 +121,7 @@ def apply_key(d: dict[str, Any], dotted: str, value: Any) -> None:
     for i, part in enumerate(parts[:-1]):
         nxt = node.setdefault(part, {})
         if not isinstance(nxt, dict):
-            raise HydraulicInputError(f"key {dotted!r}: {'.'.join(parts[:i + 1])} is a value, "
+            raise InputError(f"key {dotted!r}: {'.'.join(parts[:i + 1])} is a value, "
                                       "not a table")
         node = nxt
     leaf = parts[-1]
@@ -230,7 +230,7 @@ def method_case(case: Case, method: str) -> Case:
     try:
         return replace(case, sph=case.sph if method == "sph" else SphNumerics(),
                        swe1d=case.swe1d if method == "swe1d" else Swe1dNumerics())
-    except HydraulicInputError:
+    except InputError:
         return case
 
 
@@ -248,7 +248,7 @@ def load_sweep(path: str | Path) -> Sweep:
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         If the file cannot be read or parsed, has an unknown key, a bad value, or any point
         of the sweep is not a valid case (the message starts with the file and names the
         point and the key).
@@ -258,12 +258,12 @@ def load_sweep(path: str | Path) -> Sweep:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
     except OSError as exc:
-        raise HydraulicInputError(f"{source}: cannot read the sweep file ({exc.strerror})"
+        raise InputError(f"{source}: cannot read the sweep file ({exc.strerror})"
                                   ) from exc
     except tomllib.TOMLDecodeError as exc:
-        raise HydraulicInputError(f"{source}: not valid TOML: {exc}") from exc
+        raise InputError(f"{source}: not valid TOML: {exc}") from exc
     except UnicodeDecodeError as exc:  # TOML is UTF-8 text
-        raise HydraulicInputError(f"{source}: not valid TOML: not UTF-8 text (byte "
+        raise InputError(f"{source}: not valid TOML: not UTF-8 text (byte "
                                   f"{exc.start})") from exc
     return sweep_from_dict(data, source=source, root=Path(path).parent,
                            default_name=Path(path).stem)
@@ -293,56 +293,56 @@ def sweep_from_dict(d: dict[str, Any], source: str = "<dict>", root: str | Path 
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         ``"<source>: ..."`` naming the key.
     """
     try:
         return _build(d, source, Path(root), default_name)
-    except HydraulicInputError as exc:
+    except InputError as exc:
         msg = str(exc)
-        raise HydraulicInputError(msg if msg.startswith(source) else f"{source}: {msg}"
+        raise InputError(msg if msg.startswith(source) else f"{source}: {msg}"
                                   ) from exc
 
 
 def _build(d: dict[str, Any], source: str, root: Path, default_name: str) -> Sweep:
     unknown = [k for k in d if k not in TOP_KEYS]
     if unknown:
-        raise HydraulicInputError(
+        raise InputError(
             f"unknown key{'s' if len(unknown) > 1 else ''} {', '.join(repr(k) for k in unknown)}"
             f" at the top level; allowed keys: {', '.join(TOP_KEYS)}")
     name = d.get("name", default_name)
     if not isinstance(name, str) or not name.strip() or "/" in name:
-        raise HydraulicInputError(f"name = {name!r} must be a non-empty string without '/'")
+        raise InputError(f"name = {name!r} must be a non-empty string without '/'")
     bases = _bases(d.get("base"))
     methods = d.get("methods")
     if not isinstance(methods, list) or not methods:
-        raise HydraulicInputError(f"methods = {methods!r} must be a non-empty list, e.g. "
+        raise InputError(f"methods = {methods!r} must be a non-empty list, e.g. "
                                   f"[\"belanger\", \"swe1d\"] (of {', '.join(METHODS)})")
     for m in methods:
         if m not in METHODS:
-            raise HydraulicInputError(f"methods: {m!r} is not one of {', '.join(METHODS)}")
+            raise InputError(f"methods: {m!r} is not one of {', '.join(METHODS)}")
     if len(set(methods)) != len(methods):
-        raise HydraulicInputError(f"methods = {methods!r} names a method twice")
+        raise InputError(f"methods = {methods!r} names a method twice")
     fixed = _table(d, "set")
     vary = _table(d, "vary")
     for k, values in vary.items():
         if not isinstance(values, list) or not values:
-            raise HydraulicInputError(f"[vary] {k} = {values!r} must be a non-empty list of "
+            raise InputError(f"[vary] {k} = {values!r} must be a non-empty list of "
                                       "values")
         canon = [_canon(v) for v in values]
         if len(set(canon)) != len(canon):
-            raise HydraulicInputError(f"[vary] {k} = {values!r} repeats a value")
+            raise InputError(f"[vary] {k} = {values!r} repeats a value")
         if any(isinstance(v, list) for v in values):
-            raise HydraulicInputError(f"[vary] {k}: a value may be a number, string, boolean "
+            raise InputError(f"[vary] {k}: a value may be a number, string, boolean "
                                       "or table, not a list")
     for k in fixed:
         if isinstance(fixed[k], list):
-            raise HydraulicInputError(f"[set] {k} = {fixed[k]!r}: a list is not a scene value "
+            raise InputError(f"[set] {k} = {fixed[k]!r}: a list is not a scene value "
                                       "(lists of values to sweep go in [vary])")
     keys = list(fixed) + list(vary)
     for a, b in itertools.permutations(keys, 2):
         if a == b or b.startswith(a + "."):
-            raise HydraulicInputError(
+            raise InputError(
                 f"key {b!r} {'is given twice' if a == b else f'lies inside {a!r}'} in "
                 "[set] / [vary]; give each scene key once")
 
@@ -377,17 +377,17 @@ def _build(d: dict[str, Any], source: str, root: Path, default_name: str) -> Swe
 def _bases(base: Any) -> list[str]:
     items = base if isinstance(base, list) else [base]
     if not items or not all(isinstance(b, str) and b.strip() for b in items):
-        raise HydraulicInputError(f"base = {base!r} must be a scene file (a path relative to "
+        raise InputError(f"base = {base!r} must be a scene file (a path relative to "
                                   "the sweep file) or a non-empty list of them")
     if len(set(items)) != len(items):
-        raise HydraulicInputError(f"base = {base!r} names a file twice")
+        raise InputError(f"base = {base!r} names a file twice")
     return items
 
 
 def _table(d: dict[str, Any], name: str) -> dict[str, Any]:
     raw = d.get(name, {})
     if not isinstance(raw, dict):
-        raise HydraulicInputError(f"{name} must be a table ([{name}]), got {raw!r}")
+        raise InputError(f"{name} must be a table ([{name}]), got {raw!r}")
     return _flatten(name, raw)
 
 
@@ -408,7 +408,7 @@ def run_task(case: Case, method: str) -> dict[str, Any]:
     -------
     dict
         ``{"status": "ok", "result": run_case answer}`` or ``{"status": "failed", "error":
-        message, "error_type": "HydraulicInputError" | "SolverError"}``, with ``"worker":
+        message, "error_type": "InputError" | "SolverError"}``, with ``"worker":
         {"host", "pid", "NUMBA_NUM_THREADS"}`` (where it ran). Other exceptions propagate
         (the client does not store them).
     """
@@ -416,7 +416,7 @@ def run_task(case: Case, method: str) -> dict[str, Any]:
               "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS")}
     try:
         return {"status": "ok", "result": run_case(case, method), "worker": worker}
-    except (HydraulicInputError, SolverError) as exc:
+    except (InputError, SolverError) as exc:
         return {"status": "failed", "error": str(exc), "error_type": type(exc).__name__,
                 "worker": worker}
 
@@ -481,11 +481,11 @@ class SweepRun:
 
 def _check_cluster(scheduler: str | None, workers: int | None) -> None:
     if scheduler is not None and workers is not None:
-        raise HydraulicInputError("--workers sets the LocalCluster; an existing cluster "
+        raise InputError("--workers sets the LocalCluster; an existing cluster "
                                   "(--scheduler) has its own workers")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or workers < 1):
-        raise HydraulicInputError(f"--workers = {workers!r} must be an integer >= 1")
+        raise InputError(f"--workers = {workers!r} must be an integer >= 1")
 
 
 def _client(scheduler: str | None, workers: int | None, n_pending: int) -> tuple[Any, Any]:
@@ -495,7 +495,7 @@ def _client(scheduler: str | None, workers: int | None, n_pending: int) -> tuple
         try:
             return Client(scheduler, timeout="20s"), None
         except (OSError, TimeoutError) as exc:
-            raise HydraulicInputError(f"cannot reach the Dask scheduler at {scheduler!r}: "
+            raise InputError(f"cannot reach the Dask scheduler at {scheduler!r}: "
                                       f"{exc}") from exc
     n = workers if workers is not None else (os.cpu_count() or 1)
     # Ctrl-C reaches the whole process group: the worker processes inherit an ignored SIGINT,
@@ -541,7 +541,7 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, scheduler: str | None = None,
 
     Raises
     ------
-    HydraulicInputError
+    InputError
         For a bad ``workers``, ``workers`` with ``scheduler``, or an unreachable scheduler.
     """
     _check_cluster(scheduler, workers)

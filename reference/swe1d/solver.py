@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.swe1d import kernels as k
 
 GRAVITY = 9.81  # m/s^2
@@ -44,7 +44,7 @@ _TVD = {"none": k.TVD_NONE, "componentwise": k.TVD_COMPONENTWISE,
 def _positive(name: str, value: float) -> float:
     value = float(value)
     if not (math.isfinite(value) and value > 0.0):
-        raise HydraulicInputError(f"{name} must be a positive finite number, got {value}")
+        raise InputError(f"{name} must be a positive finite number, got {value}")
     return value
 
 
@@ -69,9 +69,9 @@ class Grid:
     def __post_init__(self) -> None:
         _positive("length", self.length)
         if int(self.cells) != self.cells or self.cells < 10:
-            raise HydraulicInputError(f"cells must be an integer >= 10, got {self.cells}")
+            raise InputError(f"cells must be an integer >= 10, got {self.cells}")
         if not math.isfinite(self.x0):
-            raise HydraulicInputError(f"x0 must be finite, got {self.x0}")
+            raise InputError(f"x0 must be finite, got {self.x0}")
 
     @property
     def dx(self) -> float:
@@ -107,7 +107,7 @@ class Boundary:
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
-            raise HydraulicInputError(
+            raise InputError(
                 f"boundary kind must be one of {', '.join(_KINDS)}, got {self.kind!r}"
             )
 
@@ -200,16 +200,16 @@ class Numerics:
 
     def __post_init__(self) -> None:
         if self.tvd not in _TVD:
-            raise HydraulicInputError(f"tvd must be one of {', '.join(_TVD)}, got {self.tvd!r}")
+            raise InputError(f"tvd must be one of {', '.join(_TVD)}, got {self.tvd!r}")
         if not (0.0 < self.courant <= 1.0):
-            raise HydraulicInputError(f"courant must be in (0, 1], got {self.courant}")
+            raise InputError(f"courant must be in (0, 1], got {self.courant}")
         if self.dt is not None:
             _positive("dt", self.dt)
         _positive("steady_tol", self.steady_tol)
         if not 0.0 <= self.nu_floor < 1.0:
-            raise HydraulicInputError(f"nu_floor must be in [0, 1), got {self.nu_floor}")
+            raise InputError(f"nu_floor must be in [0, 1), got {self.nu_floor}")
         if self.check_every < 3:
-            raise HydraulicInputError(f"check_every must be >= 3, got {self.check_every}")
+            raise InputError(f"check_every must be >= 3, got {self.check_every}")
 
 
 @dataclass
@@ -248,15 +248,15 @@ class State:
         for name, arr in (("bed z", self.z), ("depth h", self.h), ("discharge q", self.q),
                           ("manning", self.manning)):
             if not np.all(np.isfinite(arr)):
-                raise HydraulicInputError(f"initial {name} contains NaN or inf")
+                raise InputError(f"initial {name} contains NaN or inf")
         if np.any(self.h <= 0.0):
             i = int(np.argmin(self.h))
-            raise HydraulicInputError(
+            raise InputError(
                 f"initial depth h must be positive everywhere (the 1D model is wet-only); "
                 f"h = {self.h[i]:.4g} m at x = {self.grid.x[i]:.4g} m"
             )
         if np.any(self.manning < 0.0):
-            raise HydraulicInputError("manning must be >= 0")
+            raise InputError("manning must be >= 0")
 
     @property
     def x(self) -> np.ndarray:
@@ -299,7 +299,7 @@ def belanger_step(grid: Grid, x_toe: float, y1: float, q: float, y2: float,
     _positive("y1", y1)
     _positive("y2", y2)
     if not grid.x0 < x_toe < grid.x0 + grid.length:
-        raise HydraulicInputError(f"x_toe = {x_toe} m lies outside the channel")
+        raise InputError(f"x_toe = {x_toe} m lies outside the channel")
     h = np.where(grid.x < x_toe, y1, y2)
     return State(grid, _bed(grid, bed), h, q, manning)
 
@@ -415,7 +415,7 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
     numerics = numerics or Numerics()
     _positive("t_end", t_end)
     if left.kind in ("weir", "gate"):
-        raise HydraulicInputError("weir and gate controls are downstream (right) boundaries")
+        raise InputError("weir and gate controls are downstream (right) boundaries")
     grid = state.grid
     lk, lpar = left.as_arrays()
     rk, rpar = right.as_arrays()

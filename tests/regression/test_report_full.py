@@ -3,6 +3,11 @@ corrugated F1 ladder, the source paper's configuration on the four beds, the SPH
 tank and dam break) and the files and sections they
 add are written, so a full report does not fail at its end after hours of runs.
 
+Marked ``report`` (``pytest -m report``, run before a change to the report is closed): its 15
+SPH runs take about 100 s on 2 idle cores, a third of the 5-minute budget of the default
+run, which keeps the quick plan end to end at tiny sizes (test_report_tiny.py) and the full
+suites' tables and sections on canned results (test_paper_suite.py, test_corrugated_suite.py).
+
 The suites shared with the quick report are those of the tiny quick plan and are read from the
 tiny quick report's cache (built once per session by tests/regression/tiny_report.py), so this
 costs the full-only runs only: the corrugated suite at 5 particles per y1 for 0.12 s with a
@@ -26,6 +31,8 @@ import pytest
 from tiny_report import TINY_QUICK, tiny_quick_plan, tiny_quick_report
 
 from validation import report as rp
+
+pytestmark = pytest.mark.report
 
 # the full-only parts at sizes that run in seconds (results not judged: the files are)
 TINY_CORRUGATED = TINY_QUICK["corrugated"] | {"ladder": {"F1": [4.0]} | TINY_QUICK["corrugated"]}

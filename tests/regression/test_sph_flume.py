@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import load_case
 from sph.flume import Flume, flume_from_case, run_flume
 from sph.physics import BOUNDARY, FLUID
@@ -259,9 +259,9 @@ def test_viscosity_models_give_their_schemes():
     fl = flume_from_case(case, viscosity="eddy", dx=Y1 / 4)
     assert fl.scheme().nu0 == pytest.approx(case.sph.eddy_coefficient * fl.q)
     for bad in (0.0, -0.1, math.nan, "0.05"):
-        with pytest.raises(HydraulicInputError, match="eddy_coefficient"):
+        with pytest.raises(InputError, match="eddy_coefficient"):
             Flume(**base, viscosity="eddy", eddy_coefficient=bad)
-    with pytest.raises(HydraulicInputError, match="viscosity = 'les' must be one of"):
+    with pytest.raises(InputError, match="viscosity = 'les' must be one of"):
         Flume(**base, viscosity="les")
 
 

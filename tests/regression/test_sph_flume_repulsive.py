@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import load_case
 from sph import flume as flume_module
 from sph.flume import Flume, FlumeProbe, flume_from_case, run_flume
@@ -98,9 +98,9 @@ def test_the_water_starts_at_its_rest_height(monkeypatch: pytest.MonkeyPatch) ->
 
 
 def test_repulsive_flume_refuses_wall_pressure_extrapolation() -> None:
-    with pytest.raises(HydraulicInputError, match="extrapolated"):
+    with pytest.raises(InputError, match="extrapolated"):
         Flume(y1=Y1, v1=V1, dx=Y1 / 4, boundary="repulsive", wall_pressure="extrapolated")
-    with pytest.raises(HydraulicInputError, match="boundary"):
+    with pytest.raises(InputError, match="boundary"):
         Flume(y1=Y1, v1=V1, dx=Y1 / 4, boundary="ghost")
 
 

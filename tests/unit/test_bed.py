@@ -17,7 +17,7 @@ import pytest
 from scipy.integrate import quad
 
 from reference.bed import SMOOTH, Bed
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 TOL = 1e-12
 ROOT2 = math.sqrt(2.0)
@@ -129,7 +129,7 @@ def test_elevation_is_vectorised_and_keeps_the_shape() -> None:
 
 
 def test_elevation_rejects_nan() -> None:
-    with pytest.raises(HydraulicInputError, match="NaN or inf"):
+    with pytest.raises(InputError, match="NaN or inf"):
         tri().elevation([3.0, float("nan")])
 
 
@@ -159,7 +159,7 @@ def test_round_off_does_not_drop_a_wave() -> None:
 
 
 def test_segment_shorter_than_one_wave_is_rejected() -> None:
-    with pytest.raises(HydraulicInputError, match=r"\[bed\] end - start = 1.5 m is shorter"):
+    with pytest.raises(InputError, match=r"\[bed\] end - start = 1.5 m is shorter"):
         tri(start=0.0, end=1.5)
 
 
@@ -186,15 +186,15 @@ def test_segment_shorter_than_one_wave_is_rejected() -> None:
 def test_bad_sizes_are_rejected_naming_the_key(kwargs: dict, message: str) -> None:
     args = {"shape": "triangular", "wavelength": 2.0, "amplitude": 1.0, "start": 3.0,
             "end": 9.0, **kwargs}
-    with pytest.raises(HydraulicInputError, match=message):
+    with pytest.raises(InputError, match=message):
         Bed(**args)
 
 
 def test_triangular_wavelength_shorter_than_its_base_names_the_smallest() -> None:
     # 45 degrees, t = 1: base 2 m; 30 degrees: base 2 / tan(30) = 3.4641 m
-    with pytest.raises(HydraulicInputError, match=r"smallest wavelength for that angle is 2 m"):
+    with pytest.raises(InputError, match=r"smallest wavelength for that angle is 2 m"):
         tri(s=1.9, end=12.0)
-    with pytest.raises(HydraulicInputError, match=r"smallest wavelength .* is 3.4641 m"):
+    with pytest.raises(InputError, match=r"smallest wavelength .* is 3.4641 m"):
         tri(s=3.0, theta=30.0, end=12.0)
     # exactly the base is allowed although tan(pi/4) = 1 - 1 ulp makes the base 2 + 1 ulp
     assert tri(s=2.0).crest_width == 0.0
@@ -202,19 +202,19 @@ def test_triangular_wavelength_shorter_than_its_base_names_the_smallest() -> Non
 
 @pytest.mark.parametrize("s", [2.0, 1.5])
 def test_trapezoidal_needs_room_for_crest_and_trough(s: float) -> None:
-    with pytest.raises(HydraulicInputError, match=r"needs a wavelength > .* = 2 m"):
+    with pytest.raises(InputError, match=r"needs a wavelength > .* = 2 m"):
         trap(s=s, end=15.0)
 
 
 def test_side_angle_only_for_angled_shapes() -> None:
-    with pytest.raises(HydraulicInputError, match="side_angle_deg = 30 applies only to"):
+    with pytest.raises(InputError, match="side_angle_deg = 30 applies only to"):
         Bed("sinusoidal", 2.0, 1.0, 30.0, 0.0, 4.0)
-    with pytest.raises(HydraulicInputError, match="side_angle_deg = 30 applies only to"):
+    with pytest.raises(InputError, match="side_angle_deg = 30 applies only to"):
         Bed("smooth", side_angle_deg=30.0)
 
 
 def test_smooth_bed_takes_no_sizes() -> None:
-    with pytest.raises(HydraulicInputError, match="shape = 'smooth' takes no wavelength"):
+    with pytest.raises(InputError, match="shape = 'smooth' takes no wavelength"):
         Bed("smooth", wavelength=1.0)
 
 
@@ -308,11 +308,11 @@ def test_sinusoid_chords_bounded_and_close_to_the_curve(name: str, spacing_per_s
 
 
 def test_profile_rejects_bad_ranges() -> None:
-    with pytest.raises(HydraulicInputError, match="x0 = 2 m must be < x1 = 1 m"):
+    with pytest.raises(InputError, match="x0 = 2 m must be < x1 = 1 m"):
         tri().profile(2.0, 1.0, 0.1)
-    with pytest.raises(HydraulicInputError, match="max_spacing = 0 must be > 0"):
+    with pytest.raises(InputError, match="max_spacing = 0 must be > 0"):
         sine().profile(0.0, 1.0, 0.0)
-    with pytest.raises(HydraulicInputError, match="x1 = nan must be finite"):
+    with pytest.raises(InputError, match="x1 = nan must be finite"):
         tri().profile(0.0, float("nan"), 0.1)
 
 
@@ -366,6 +366,6 @@ def test_hand_computed_areas() -> None:
 def test_a_segment_of_too_many_waves_is_refused(start: float) -> None:
     """A start far upstream (found by the scene fuzzing: the wave count overflowed to inf and
     math.floor raised OverflowError) is refused with a message naming start and end."""
-    with pytest.raises(HydraulicInputError,
+    with pytest.raises(InputError,
                        match=r"start = .* end = .* must hold <= 1e\+06 wavelengths"):
         Bed(shape="triangular", wavelength=0.072, amplitude=0.036, start=start, end=6.0)

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from test_cli_run import _tiny_scene
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph import checkpoint as ckm
 from sph.checkpoint import Checkpointer, RunInterrupted, load_checkpoint
 from sph.dambreak import DamBreak, run_dambreak
@@ -202,21 +202,21 @@ def test_sigint_and_sigterm_stop_cleanly_with_a_checkpoint(tmp_path, sig):
 
 
 def test_untrustworthy_checkpoints_are_refused(tmp_path, monkeypatch):
-    with pytest.raises(HydraulicInputError, match="no checkpoint.pkl"):
+    with pytest.raises(InputError, match="no checkpoint.pkl"):
         load_checkpoint(tmp_path, "dambreak")
     ck = Checkpointer(tmp_path, "dambreak", every_t=None, every_wall=None)
     run_dambreak(DamBreak(a=0.2, dx=0.02, t_end=0.01), threads=1, checkpoint=ck)
-    with pytest.raises(HydraulicInputError, match="of a dambreak run, not a flume run"):
+    with pytest.raises(InputError, match="of a dambreak run, not a flume run"):
         load_checkpoint(tmp_path, "flume")
     monkeypatch.setattr(ckm, "software_version", lambda: "9.9")
-    with pytest.raises(HydraulicInputError, match="written by hjump .* this is 9.9"):
+    with pytest.raises(InputError, match="written by hjump .* this is 9.9"):
         load_checkpoint(tmp_path, "dambreak")
     monkeypatch.undo()
     data = ck.path.read_bytes()
     ck.path.write_bytes(data[: len(data) // 2])  # what a crash mid-write would leave
-    with pytest.raises(HydraulicInputError, match="unreadable"):
+    with pytest.raises(InputError, match="unreadable"):
         load_checkpoint(tmp_path, "dambreak")
-    with pytest.raises(HydraulicInputError, match="every_t"):
+    with pytest.raises(InputError, match="every_t"):
         Checkpointer(tmp_path, "dambreak", every_t=-1.0)
 
 

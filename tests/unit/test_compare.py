@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import belanger, jump_length
 from reference.scene import case_from_dict
 from validation.cli import main
@@ -45,7 +45,7 @@ def test_parse_methods():
     assert parse_methods(None) == ["belanger", "swe1d", "sph"]
     assert parse_methods("swe1d, belanger") == ["swe1d", "belanger"]  # order kept
     for bad in ("belanger,foo", "swe1d,swe1d", ","):
-        with pytest.raises(HydraulicInputError):
+        with pytest.raises(InputError):
             parse_methods(bad)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from validation import corrugated_suite as cs
 from validation.datasets import Dataset, corrugated_bed_findings
 from validation.report import _write_csv, json_ready, suite_plan
@@ -107,9 +107,9 @@ def test_findings_without_numbers_are_an_error(tmp_path: Path) -> None:
         "study": ["X"], "bed_type": ["corrugated"], "status": ["abstract"],
         "tailwater_or_conjugate_depth_change_pct": ["smaller"],
         "jump_length_change_pct": ["-40"], "energy_dissipation_change": [""]}.items()}
-    with pytest.raises(HydraulicInputError, match="tailwater"):
+    with pytest.raises(InputError, match="tailwater"):
         cs.published_ranges(Dataset("fake", ("fake",), cols))
-    with pytest.raises(HydraulicInputError, match="not found"):
+    with pytest.raises(InputError, match="not found"):
         corrugated_bed_findings(tmp_path)
 
 
@@ -283,11 +283,11 @@ def test_tables_charts_and_html(tmp_path: Path) -> None:
 
 
 def test_bad_input_is_a_clear_error() -> None:
-    with pytest.raises(HydraulicInputError, match="must be one of"):
+    with pytest.raises(InputError, match="must be one of"):
         cs.run_bed("wavy")
-    with pytest.raises(HydraulicInputError, match="average"):
+    with pytest.raises(InputError, match="average"):
         cs.run_bed("smooth", t_end=1.0, average=2.0)
-    with pytest.raises(HydraulicInputError, match="particles"):
+    with pytest.raises(InputError, match="particles"):
         cs.run_bed("smooth", particles_per_y1=2.0)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.exact import (
     bump_bed,
     lake_at_rest,
@@ -193,19 +193,19 @@ def test_ritter_front_and_mass() -> None:
 )
 def test_stoker_bad_input_raises(kwargs: dict[str, float], word: str) -> None:
     args = {"x": np.zeros(3), "t": 1.0} | kwargs
-    with pytest.raises(HydraulicInputError, match=word) as info:
+    with pytest.raises(InputError, match=word) as info:
         stoker_dam_break(**args)
     assert "\n" not in str(info.value)
 
 
 def test_ritter_and_middle_state_bad_input_raise() -> None:
-    with pytest.raises(HydraulicInputError, match="h_left"):
+    with pytest.raises(InputError, match="h_left"):
         ritter_dam_break(np.zeros(2), 1.0, 0.0)
-    with pytest.raises(HydraulicInputError, match="time"):
+    with pytest.raises(InputError, match="time"):
         ritter_dam_break(np.zeros(2), -0.1, 1.0)
-    with pytest.raises(HydraulicInputError, match="h_left"):
+    with pytest.raises(InputError, match="h_left"):
         stoker_middle_state(1.0, 2.0)
-    with pytest.raises(HydraulicInputError, match="positions"):
+    with pytest.raises(InputError, match="positions"):
         stoker_dam_break(np.array([0.0, np.inf]), 1.0, 1.0, 0.5)
 
 
@@ -303,7 +303,7 @@ def test_bump_shape_and_other_outlet_depths() -> None:
     ],
 )
 def test_bump_bad_input_raises(kwargs: dict[str, float], word: str) -> None:
-    with pytest.raises(HydraulicInputError, match=word) as info:
+    with pytest.raises(InputError, match=word) as info:
         transcritical_bump_with_shock(np.array([1.0]), **kwargs)
     assert "\n" not in str(info.value)
 
@@ -320,7 +320,7 @@ def test_lake_at_rest_immersed_and_emerged_bump() -> None:
     z = bump_bed(x)
     np.testing.assert_array_equal(h[z >= 0.1], 0.0)
     np.testing.assert_allclose(h[z < 0.1], 0.1 - z[z < 0.1], rtol=0.0, atol=1e-15)
-    with pytest.raises(HydraulicInputError, match="eta"):
+    with pytest.raises(InputError, match="eta"):
         lake_at_rest(x, float("nan"), bump_bed)
 
 

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import belanger
 from validation import froude_suite as fs
 from validation import report as rp
@@ -53,7 +53,7 @@ def test_froude_case_sets_the_inflow_and_a_long_enough_channel():
 
 @pytest.mark.parametrize("bad", [1.0, 0.5, float("nan"), float("inf"), "4"])
 def test_froude_case_refuses_bad_f1(bad):
-    with pytest.raises(HydraulicInputError, match="F1"):
+    with pytest.raises(InputError, match="F1"):
         fs.froude_case(bad)
 
 
@@ -188,7 +188,7 @@ def test_a_failed_run_is_a_failed_point(monkeypatch, exc, words):
         if exc == "health":
             raise SimulationError("sph: density of particle 7 is 30 % off rho0")
         # measured at F1 = 8, 5 per y1, 3 s: summarise's Belanger of a subcritical inflow
-        raise HydraulicInputError("no jump: inflow is subcritical (F1 = 0.79495 <= 1)")
+        raise InputError("no jump: inflow is subcritical (F1 = 0.79495 <= 1)")
 
     monkeypatch.setattr(sph.flume, "run_flume", boom)
     res = fs.run_sph_point(8.0, 5.0, 3.0, 1.0)

@@ -5,7 +5,7 @@ keys and all, and their canonical ``Case.to_dict()`` forms) and breaks it in one
 type, a missing or unknown key, a value outside its range, NaN/inf, a huge integer, or one of
 the physical mistakes (a gate above the water, corrugations deeper than the flow, a spacing
 too coarse for the corrugation, a subcritical inflow, a tailwater that drowns the gate). Each
-must raise :class:`HydraulicInputError` (anything else is a traceback for the user) whose
+must raise :class:`InputError` (anything else is a traceback for the user) whose
 message is one line, starts with the source, names the key and the allowed range. Only the
 loader's validation runs: no simulation. ``TRIED`` counts the generated inputs; the module
 prints the total at the end (docs/scenes.md quotes it).
@@ -26,7 +26,7 @@ from fuzz_report import report_fuzz_count
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import (
     _KEYS,
     GATE_CONTRACTION_MIN,
@@ -37,7 +37,7 @@ from reference.scene import (
 SCENES = Path(__file__).resolve().parents[2] / "data" / "scenes"
 SRC = "fuzz.toml"
 TRIED: Counter[str] = Counter()
-TRACEBACKS: Counter[str] = Counter()  # inputs that raised anything but HydraulicInputError
+TRACEBACKS: Counter[str] = Counter()  # inputs that raised anything but InputError
 # a modest budget per property: the module runs in seconds (validation only)
 FUZZ = settings(max_examples=150, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -160,11 +160,11 @@ RANGE = re.compile(r"[<>]|not one of|allowed|use |must be a (real number|string|
 
 
 def rejected(d: Any, kind: str) -> str:
-    """The one-line message of the HydraulicInputError that ``d`` must raise."""
+    """The one-line message of the InputError that ``d`` must raise."""
     TRIED[kind] += 1
     try:
         case_from_dict(d, source=SRC, base_dir=SCENES)
-    except HydraulicInputError as exc:
+    except InputError as exc:
         msg = str(exc)
     except Exception:  # a traceback for the user: counted, and the test fails with it
         TRACEBACKS[kind] += 1
@@ -394,7 +394,7 @@ def test_an_accepted_case_has_finite_derived_values(name: str, y1: float, v1: fl
     TRIED["extreme magnitudes"] += 1
     try:
         case = case_from_dict(d, source=SRC, base_dir=SCENES)
-    except HydraulicInputError as exc:
+    except InputError as exc:
         msg = str(exc)
         assert "\n" not in msg and msg.startswith(f"{SRC}: "), msg
         assert _word("y1", msg) or _word("v1", msg), msg
@@ -414,7 +414,7 @@ def test_any_text_as_a_scene_file_is_refused_cleanly(tmp_path_factory: pytest.Te
     path = tmp_path_factory.mktemp("toml") / "fuzz.toml"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
     TRIED["arbitrary text"] += 1
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         load_case(path)
     msg = str(info.value)
     assert "\n" not in msg and msg.startswith(str(path)), msg

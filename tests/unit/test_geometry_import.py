@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from reference.bed import ProfileBed, checked_profile
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.geometry_import import load_profile, read_profile, upper_envelope
 from reference.scene import Channel, Gate, Inflow, Scene, case_from_dict, load_case
 
@@ -85,7 +85,7 @@ def test_csv_without_header_reversed_with_duplicates_and_collinear_points(tmp_pa
 )
 def test_csv_profiles_that_are_not_a_bed_are_rejected(tmp_path, rows, pattern) -> None:
     path = write(tmp_path, "bad.csv", csv_of(rows))
-    with pytest.raises(HydraulicInputError, match=pattern) as info:
+    with pytest.raises(InputError, match=pattern) as info:
         load_profile(path)
     assert str(info.value).startswith(f"{path}: ")
 
@@ -104,18 +104,18 @@ def test_csv_profiles_that_are_not_a_bed_are_rejected(tmp_path, rows, pattern) -
 )
 def test_bad_files_give_one_line_messages(tmp_path, name, text, pattern) -> None:
     path = write(tmp_path, name, text)
-    with pytest.raises(HydraulicInputError, match=pattern) as info:
+    with pytest.raises(InputError, match=pattern) as info:
         load_profile(path, name="the file")
     assert str(info.value).startswith("the file: ") and "\n" not in str(info.value)
 
 
 def test_missing_file_and_missing_gmsh(tmp_path, monkeypatch) -> None:
-    with pytest.raises(HydraulicInputError, match=r"nope\.csv: no such file"):
+    with pytest.raises(InputError, match=r"nope\.csv: no such file"):
         load_profile(tmp_path / "nope.csv")
     geo = write(tmp_path, "sill.geo", "Point(1) = {0, 0, 0};\n")
     monkeypatch.setitem(sys.modules, "gmsh", None)  # import gmsh then raises ImportError
     hint = r"needs gmsh; install the optional extra: pip install -e '\.\[gmsh\]'"
-    with pytest.raises(HydraulicInputError, match=hint):
+    with pytest.raises(InputError, match=hint):
         load_profile(geo)
     # a CSV never needs it
     assert np.array_equal(load_profile(GEOMETRY / "end_sill.csv"), SILL)
@@ -165,7 +165,7 @@ def test_envelope_of_overlapping_and_separate_shapes() -> None:
     ],
 )
 def test_envelope_rejects_overhangs_floating_shapes_and_plates(segs, pattern) -> None:
-    with pytest.raises(HydraulicInputError, match=pattern):
+    with pytest.raises(InputError, match=pattern):
         upper_envelope(segs)
 
 
@@ -199,7 +199,7 @@ def test_profile_bed_elevation_against_hand_values() -> None:
     z = np.array([0.0, 0.04, 0.04, 0.04, 0.0, 0.04, 0.04, 0.04, 0.02, 0.0, 0.0])
     assert np.allclose(bed.elevation(x), z, rtol=0.0, atol=TOL)
     assert bed.elevation(x.reshape(1, -1)).shape == (1, 11)
-    with pytest.raises(HydraulicInputError, match="NaN or inf"):
+    with pytest.raises(InputError, match="NaN or inf"):
         bed.elevation([np.nan])
 
 
@@ -218,9 +218,9 @@ def test_profile_bed_profile_keeps_corners_and_clips() -> None:
     # x0 on a vertical face: the surface downstream of it; x1 on one: upstream of it
     assert np.allclose(bed.profile(1.04, 1.12, 0.01), [[1.04, 0.0], [1.12, 0.0]], atol=TOL)
     assert np.array_equal(bed.profile(1.5, 2.0, 0.01), [[1.5, 0.0], [2.0, 0.0]])
-    with pytest.raises(HydraulicInputError, match="x0 = 2 m must be < x1 = 1 m"):
+    with pytest.raises(InputError, match="x0 = 2 m must be < x1 = 1 m"):
         bed.profile(2.0, 1.0, 0.01)
-    with pytest.raises(HydraulicInputError, match="max_spacing = 0 must be > 0"):
+    with pytest.raises(InputError, match="max_spacing = 0 must be > 0"):
         bed.profile(0.0, 1.0, 0.0)
 
 
@@ -262,11 +262,11 @@ def test_profile_bed_moves_with_replace_as_flume_from_case_does() -> None:
     assert moved.start == pytest.approx(0.6, abs=TOL) and moved.end == pytest.approx(0.8,
                                                                                     abs=TOL)
     assert np.allclose(np.array(moved.points), BAFFLES + [0.6, 0.0], rtol=0.0, atol=TOL)
-    with pytest.raises(HydraulicInputError, match="end = 1.2 m must be start \\+ profile"):
+    with pytest.raises(InputError, match="end = 1.2 m must be start \\+ profile"):
         dataclasses.replace(bed, start=0.6)
-    with pytest.raises(HydraulicInputError, match="flat .*shape = 'smooth'"):
+    with pytest.raises(InputError, match="flat .*shape = 'smooth'"):
         ProfileBed(points=[[0.0, 0.0], [1.0, 0.0]])
-    with pytest.raises(HydraulicInputError, match="curved must hold one boolean per segment"):
+    with pytest.raises(InputError, match="curved must hold one boolean per segment"):
         ProfileBed(points=BAFFLES, curved=(True,))
 
 
@@ -299,7 +299,7 @@ def test_end_sill_scene_loads_and_round_trips() -> None:
     d["bed"]["points"][0][0] += 0.01
     d["bed"]["points"][1][0] += 0.01
     assert case_from_dict(d).key() != case.key()
-    with pytest.raises(HydraulicInputError, match="flat bed, not shape = 'profile'"):
+    with pytest.raises(InputError, match="flat bed, not shape = 'profile'"):
         case.jump_scene()
 
 
@@ -346,22 +346,22 @@ def test_inline_points_with_offset() -> None:
     ],
 )
 def test_scene_errors_name_the_key(bed, pattern) -> None:
-    with pytest.raises(HydraulicInputError, match=pattern) as info:
+    with pytest.raises(InputError, match=pattern) as info:
         case_from_dict(scene_with(**bed), source="scene.toml", base_dir=GEOMETRY)
     assert str(info.value).startswith("scene.toml: ")
 
 
 def test_scene_cross_checks() -> None:
     only = r"\[bed\] file applies only to shape = 'profile'"
-    with pytest.raises(HydraulicInputError, match=only):
+    with pytest.raises(InputError, match=only):
         case_from_dict({**SCENE, "bed": {"shape": "triangular", "amplitude": 0.036,
                                          "wavelength": 0.072, "file": "x.csv"}})
     # dx = 0.01 m against a 0.005 m high strip
     low = {"points": [[0.0, 0.0], [0.0, 0.005], [0.1, 0.005], [0.1, 0.0]]}
-    with pytest.raises(HydraulicInputError, match=r"\[numerics.sph\] dx = 0.01 m exceeds the "
+    with pytest.raises(InputError, match=r"\[numerics.sph\] dx = 0.01 m exceeds the "
                                                   r"height of the \[bed\] profile \(0.005 m"):
         case_from_dict(scene_with(**low))
-    with pytest.raises(HydraulicInputError,
+    with pytest.raises(InputError,
                        match=r"Scene.bed must be a Bed, got str \(or a ProfileBed\)"):
         Scene(name="x", channel=Channel(6.0), bed="sill",  # type: ignore[arg-type]
               inflow=Inflow(0.1, 4.0))
@@ -530,7 +530,7 @@ def test_physical_group_selects_the_bed(tmp_path) -> None:
     no_group = write(tmp_path, "nogroup.geo", GROUPED.replace('Physical Curve("bed")', "//"))
     assert np.allclose(load_profile(no_group), [[-0.5, 0.0], [-0.5, 0.5], [0.6, 0.5],
                                                 [0.6, 0.0]], rtol=0.0, atol=GMSH_TOL)
-    with pytest.raises(HydraulicInputError, match=r"no physical group named 'sill' "
+    with pytest.raises(InputError, match=r"no physical group named 'sill' "
                                                   r"\(groups: 'bed', 'walls'\)"):
         load_profile(path, group="sill")
 
@@ -559,14 +559,14 @@ Circle(1) = {1, 2, 4}; Circle(2) = {4, 2, 3}; Line(3) = {3, 1};
 def test_gmsh_errors(tmp_path) -> None:
     pytest.importorskip("gmsh")
     bad = write(tmp_path, "bad.geo", "Point(1) = {0, 0, 0\n")
-    with pytest.raises(HydraulicInputError, match=r"bad\.geo: gmsh cannot read it"):
+    with pytest.raises(InputError, match=r"bad\.geo: gmsh cannot read it"):
         load_profile(bad)
     points_only = write(tmp_path, "pts.geo", "Point(1) = {0, 0, 0};\n")
-    with pytest.raises(HydraulicInputError, match=r"no curves"):
+    with pytest.raises(InputError, match=r"no curves"):
         load_profile(points_only)
     tilted = write(tmp_path, "tilted.geo", "Point(1) = {0, 0, 0}; Point(2) = {1, 1, 1};\n"
                                            "Line(1) = {1, 2};\n")
-    with pytest.raises(HydraulicInputError, match=r"not a 2D drawing"):
+    with pytest.raises(InputError, match=r"not a 2D drawing"):
         load_profile(tilted)
     # drawn in the x-z plane instead of x-y: read the same
     xz = write(tmp_path, "xz.geo", (GEOMETRY / "end_sill.geo").read_text().replace(

@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reference import hydraulics as hy
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 
 EPS = float(np.finfo(np.float64).eps)
 G = hy.GRAVITY
@@ -145,9 +145,9 @@ def test_subcritical_depth_inverts_the_momentum_function_and_rejects_too_little(
     # linearly, so to ~sqrt(eps)
     assert hy.subcritical_depth(1.5 * yc * yc, q) == pytest.approx(yc, rel=1e-6)
     assert hy.subcritical_depth(2.0, 0.0) == pytest.approx(2.0)  # still water: m = y^2/2
-    with pytest.raises(HydraulicInputError, match="below the critical minimum"):
+    with pytest.raises(InputError, match="below the critical minimum"):
         hy.subcritical_depth(1.4 * yc * yc, q)
-    with pytest.raises(HydraulicInputError, match="momentum function"):
+    with pytest.raises(InputError, match="momentum function"):
         hy.subcritical_depth(float("nan"), q)
 
 
@@ -391,14 +391,14 @@ def test_length_range_warnings(func, method, inside, outside, range_text) -> Non
 
 @pytest.mark.parametrize("func", [hy.jump_length, hy.roller_length])
 def test_length_unknown_method_lists_valid(func) -> None:
-    with pytest.raises(HydraulicInputError, match="valid methods") as info:
+    with pytest.raises(InputError, match="valid methods") as info:
         func(0.1, 5.0, method="nope")
     valid = hy.JUMP_LENGTH_METHODS if func is hy.jump_length else hy.ROLLER_LENGTH_METHODS
     assert all(name in str(info.value) for name in valid)
 
 
 def test_hager_roller_not_positive_raises() -> None:
-    with pytest.raises(HydraulicInputError, match="F1"), pytest.warns(UserWarning):
+    with pytest.raises(InputError, match="F1"), pytest.warns(UserWarning):
         hy.roller_length(0.1, 1.2)
 
 
@@ -459,7 +459,7 @@ ERROR_CASES = [
 
 @pytest.mark.parametrize(("label", "call", "name"), ERROR_CASES, ids=[c[0] for c in ERROR_CASES])
 def test_bad_input_raises_named_error(label, call, name) -> None:
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         call()
     msg = str(info.value)
     assert name in msg, msg
@@ -468,15 +468,15 @@ def test_bad_input_raises_named_error(label, call, name) -> None:
 
 
 def test_messages_match_documented_wording() -> None:
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         hy.conjugate_depth_downstream(-0.1, 4.0)
     assert str(info.value) == "y1 must be a positive finite depth in m, got -0.1"
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         hy.conjugate_depth_downstream(0.1, 0.8)
     assert str(info.value) == (
         "no jump: inflow is subcritical (F1 = 0.8 <= 1); increase v1 or decrease y1"
     )
-    with pytest.raises(HydraulicInputError, match="inflow would have to be supercritical"):
+    with pytest.raises(InputError, match="inflow would have to be supercritical"):
         hy.conjugate_depth_upstream(1.0, 1.5)
 
 
@@ -496,7 +496,7 @@ ARRAY_ERROR_CASES = [
     ("label", "call", "name"), ARRAY_ERROR_CASES, ids=[c[0] for c in ARRAY_ERROR_CASES]
 )
 def test_one_bad_element_in_array_raises(label, call, name) -> None:
-    with pytest.raises(HydraulicInputError, match="index") as info:
+    with pytest.raises(InputError, match="index") as info:
         call()
     assert name in str(info.value)
 

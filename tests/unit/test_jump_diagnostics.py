@@ -27,7 +27,7 @@ import pytest
 from sph_reference import ref_dwdr, ref_w
 
 from reference import measurement as jm
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import belanger
 from sph import jump_diagnostics as jd
 from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
@@ -294,7 +294,7 @@ def test_column_fluxes_against_loop() -> None:
 def test_column_fluxes_rejects_bad_input(bad: dict) -> None:
     args = {"x": [0.5, 0.6], "u": [1.0, 2.0], "p": [0.0, 0.0], "rho": 1000.0,
             "kind": [FLUID, FLUID], "mass": 0.1, "x_edges": [0.0, 1.0]} | bad
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         jd.column_fluxes(**args)
 
 
@@ -350,7 +350,7 @@ def test_section_flow_corrugated_bed_counts_cavity_water() -> None:
     assert np.all(np.abs(res["discharge"] - u0 * (0.13 - bed(xs))) <= u0 * DX + 1e-12)
     np.testing.assert_allclose(res["mean_velocity"], res["discharge"] / res["depth"])
     assert res["discharge"].max() - res["discharge"].min() > 0.5 * u0 * amp
-    with pytest.raises(HydraulicInputError, match="crest_level"):
+    with pytest.raises(InputError, match="crest_level"):
         jd.section_flow(x, y, u, kind, MASS, 0.1, DX, bed, datum="crest")
 
 
@@ -495,7 +495,7 @@ def test_jump_measures_missing_data_is_invalid_not_an_error() -> None:
     m = jd.jump_measures((xc, dep), 0.1, 0.85, 0.01)  # y2 section beyond the water
     assert not m.valid and math.isnan(m.E2) and math.isnan(m.EL) and m.y1 == 0.05
     assert not jd.jump_measures((xc, dep), 0.1, 0.5, math.nan).valid
-    with pytest.raises(HydraulicInputError, match="y2_section"):
+    with pytest.raises(InputError, match="y2_section"):
         jd.jump_measures((xc, dep), 0.5, 0.1, 0.01)
 
 
@@ -829,9 +829,9 @@ def test_time_statistics_window_nans_and_small_samples() -> None:
     assert few.n == 2 and math.isfinite(few.std) and math.isnan(few.sem)
     none = jm.time_statistics(t, s, 6.0, 6.5)
     assert none.n == 0 and none.n_missing == 1 and math.isnan(none.mean)
-    with pytest.raises(HydraulicInputError, match="t0"):
+    with pytest.raises(InputError, match="t0"):
         jm.time_statistics(t, s, math.nan)
-    with pytest.raises(HydraulicInputError, match="t1"):
+    with pytest.raises(InputError, match="t1"):
         jm.time_statistics(t, s, 5.0, 2.0)
 
 
@@ -859,9 +859,9 @@ def test_specific_energy_series() -> None:
     x, y, kind = lattice(lambda x: np.where(x < 0.05, 0.05, 0.0), nx=nx)
     assert math.isnan(series.add(0.4, x, y, np.ones_like(x), kind, MASS))
     assert series.statistics(0.1)["energy"].n_missing == 1
-    with pytest.raises(HydraulicInputError, match="later"):
+    with pytest.raises(InputError, match="later"):
         series.add(0.4, x, y, np.ones_like(x), kind, MASS)
-    with pytest.raises(HydraulicInputError, match="quantity"):
+    with pytest.raises(InputError, match="quantity"):
         series.values("froude")
 
 
@@ -894,7 +894,7 @@ def test_bad_input_names_the_argument() -> None:
         (lambda: jd.bed_shear_stress(x, y, y, y, y + 1, kind, DX, edges, 0.0, nu=-1.0), "nu"),
     ]
     for call, name in cases:
-        with pytest.raises(HydraulicInputError, match=name):
+        with pytest.raises(InputError, match=name):
             call()
 
 
@@ -1035,15 +1035,15 @@ def test_levelling_point_rejects_bad_input() -> None:
     eta = np.full(10, 0.5)
     for kw, name in ((dict(band=1.0), "band"), (dict(max_slope=0.0), "max_slope"),
                      (dict(slope_base=-1.0), "slope_base")):
-        with pytest.raises(HydraulicInputError, match=name):
+        with pytest.raises(InputError, match=name):
             jm.levelling_point(xc, eta, 0.0, 0.2, 0.5, **kw)
-    with pytest.raises(HydraulicInputError, match="eta"):
+    with pytest.raises(InputError, match="eta"):
         jm.levelling_point(xc, eta[:-1], 0.0, 0.2, 0.5)
-    with pytest.raises(HydraulicInputError, match="datum"):
+    with pytest.raises(InputError, match="datum"):
         jm.levelling_point(xc, eta, np.zeros(3), 0.2, 0.5)
     bad = eta.copy()
     bad[3] = np.inf
-    with pytest.raises(HydraulicInputError, match="infinite"):
+    with pytest.raises(InputError, match="infinite"):
         jm.levelling_point(xc, bad, 0.0, 0.2, 0.5)
 
 
@@ -1284,13 +1284,13 @@ def test_wall_force_is_the_solvers_force_on_the_water() -> None:
 
 def test_wall_force_rejects_bad_input() -> None:
     f, w = _flat_bed(4, 3)
-    with pytest.raises(HydraulicInputError, match="fluid"):
+    with pytest.raises(InputError, match="fluid"):
         jd.wall_force({"x": f["x"]}, w, MASS, H)
-    with pytest.raises(HydraulicInputError, match="wall\\['y'\\]"):
+    with pytest.raises(InputError, match="wall\\['y'\\]"):
         jd.wall_force(f, w | {"y": w["y"][:-1]}, MASS, H)
-    with pytest.raises(HydraulicInputError, match=">= 0"):
+    with pytest.raises(InputError, match=">= 0"):
         jd.wall_force(f, w, MASS, H, wall_viscosity=-1.0)
-    with pytest.raises(HydraulicInputError, match="kernel"):
+    with pytest.raises(InputError, match="kernel"):
         jd.wall_force(f, w, MASS, H, kernel=7)
     assert jd.wall_force({k: v[:0] for k, v in f.items()}, w, MASS, H) == (0.0, 0.0)
 
@@ -1314,5 +1314,5 @@ def test_rise_end_on_a_falling_tail_and_on_a_level_one() -> None:
     assert got_f.found and got_f.x_end == pytest.approx(xe, abs=0.05)
     assert not jm.rise_end(x, rise, 0.0, math.nan).found
     assert jm.rise_end(x, np.full_like(x, np.nan), 0.0, 0.5).reason
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         jm.rise_end(x, rise, 0.0, 0.5, band=1.5)

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.hydraulics import belanger, critical_depth
 from reference.measurement import first_rise
 from reference.scene import case_from_dict, load_case
@@ -122,7 +122,7 @@ def test_basin_water_fills_the_lattice_to_the_weir(weir, basin, removed):
     ({"alpha": -1.0}, "alpha = -1.0 must be >= 0"),
 ])
 def test_bad_input_is_a_one_line_error(change, match):
-    with pytest.raises(HydraulicInputError, match=match) as exc:
+    with pytest.raises(InputError, match=match) as exc:
         ReservoirRelease(**(SMALL | change))
     assert "\n" not in str(exc.value)
 
@@ -137,12 +137,12 @@ def test_reservoir_from_case_refuses_what_it_does_not_model():
     assert case_from_dict(wet).key() != case_from_dict(base).key()
     for bad, match in (({"basin_depth": 0.15}, "needs a \\[control\\] weir at least as high"),
                        ({"basin_depth": -1.0}, "basin_depth")):
-        with pytest.raises(HydraulicInputError, match=match):
+        with pytest.raises(InputError, match=match):
             case_from_dict(dict(base, reservoir={"length": 2.0, "depth": 1.0, **bad}))
     depth = dict(base, control={"kind": "depth", "depth": 0.3})
-    with pytest.raises(HydraulicInputError, match="kind = 'depth' is not modelled"):
+    with pytest.raises(InputError, match="kind = 'depth' is not modelled"):
         reservoir_from_case(case_from_dict(depth))
-    with pytest.raises(HydraulicInputError, match="needs a \\[reservoir\\]"):
+    with pytest.raises(InputError, match="needs a \\[reservoir\\]"):
         reservoir_from_case(load_case(DATA_DIR / "scenes" / "smooth_f4.toml"))
 
 

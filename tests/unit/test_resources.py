@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import case_from_dict, load_case
 from sph import resources
 from sph.dambreak import DamBreak
@@ -78,7 +78,7 @@ def _tiny(dx: float) -> dict:
 def test_a_tiny_dx_is_refused_on_this_machine_with_the_estimate() -> None:
     # 1e-6 m: about 2e12 particles, some 800 TiB: more than any machine holds
     case = case_from_dict(_tiny(1e-6))
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         flume_from_case(case)
     msg = str(info.value)
     assert "\n" not in msg
@@ -93,13 +93,13 @@ def test_a_tiny_dx_is_refused_on_this_machine_with_the_estimate() -> None:
 def test_the_refusal_names_a_spacing_that_fits(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(ENV_LIMIT, "1G")
     case = case_from_dict(_tiny(5e-4))  # about 8e6 particles, 3.2 GiB
-    with pytest.raises(HydraulicInputError, match=r"more than the limit of 1 GiB") as info:
+    with pytest.raises(InputError, match=r"more than the limit of 1 GiB") as info:
         flume_from_case(case)
     dx_fit = float(re.search(r"use dx >= ([0-9.e+-]+) m", str(info.value)).group(1))
     assert dx_fit > 5e-4
     # the suggested spacing passes, and 10 % finer does not (it is the limit, rounded up)
     flume_from_case(case_from_dict(_tiny(dx_fit)))
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         flume_from_case(case_from_dict(_tiny(0.9 * dx_fit)))
 
 
@@ -110,15 +110,15 @@ def test_nothing_is_built_before_the_refusal(monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.setattr(Flume, "initial_surface", built)
     monkeypatch.setattr("sph.flume.polyline_walls", built)
     fl = Flume(y1=0.1, v1=4.0, dx=1e-6)
-    with pytest.raises(HydraulicInputError, match=r"SPH flume: about"):
+    with pytest.raises(InputError, match=r"SPH flume: about"):
         fl.build()
 
 
 def test_the_reservoir_and_the_dam_break_are_refused_too(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(ENV_LIMIT, "100K")  # 240 particles
-    with pytest.raises(HydraulicInputError, match=r"lopez2010.*shorter reservoir"):
+    with pytest.raises(InputError, match=r"lopez2010.*shorter reservoir"):
         reservoir_from_case(load_case(SCENES / "lopez2010.toml"))
-    with pytest.raises(HydraulicInputError, match=r"SPH dam break: about 1\.48e\+03 particles.*"
+    with pytest.raises(InputError, match=r"SPH dam break: about 1\.48e\+03 particles.*"
                                                   r"narrower column --a"):
         DamBreak(a=1.0, dx=0.05).build()
     monkeypatch.setenv(ENV_LIMIT, "1G")
@@ -160,7 +160,7 @@ def test_the_limit_can_be_set(monkeypatch: pytest.MonkeyPatch, text: str, value:
 def test_a_bad_limit_is_refused_naming_the_variable(monkeypatch: pytest.MonkeyPatch,
                                                     text: str) -> None:
     monkeypatch.setenv(ENV_LIMIT, text)
-    with pytest.raises(HydraulicInputError, match=rf"^{ENV_LIMIT} = .* must be a positive"):
+    with pytest.raises(InputError, match=rf"^{ENV_LIMIT} = .* must be a positive"):
         memory_limit()
 
 

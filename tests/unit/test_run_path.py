@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 import validation.run_scene as rs
-from reference.errors import HydraulicInputError, SolverError
+from reference.errors import InputError, SolverError
 from reference.scene import load_case
 from sph.simulation import SimulationError
 from validation import corrugated_suite, froude_suite, report
@@ -30,9 +30,9 @@ def test_with_sph_numerics_replaces_the_spacing_rule():
 
 def test_suite_settings_pass_the_scene_checks():
     # 3 per y1 is 2.2 particles per wavelength of the corrugated beds: the scene file's rule
-    with pytest.raises(HydraulicInputError, match="too coarse for \\[bed\\] wavelength"):
+    with pytest.raises(InputError, match="too coarse for \\[bed\\] wavelength"):
         corrugated_suite.run_bed("triangular", particles_per_y1=3, t_end=0.2, average=0.1)
-    with pytest.raises(HydraulicInputError, match="average"):
+    with pytest.raises(InputError, match="average"):
         rs.with_sph_numerics(load_case(SCENES / "smooth_f4.toml"), t_end=1.0, average=2.0)
 
 

@@ -20,7 +20,7 @@ import pytest
 
 from reference import hydraulics as hy
 from reference.bed import SMOOTH, Bed
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import (
     Case,
     Channel,
@@ -88,7 +88,7 @@ def patched(base: dict[str, Any], **changes: Any) -> dict[str, Any]:
 
 def rejects(d: dict[str, Any], pattern: str) -> str:
     """Assert the loader rejects ``d`` with a message starting with the source, matching."""
-    with pytest.raises(HydraulicInputError) as info:
+    with pytest.raises(InputError) as info:
         case_from_dict(d, source=SRC)
     msg = str(info.value)
     assert msg.startswith(f"{SRC}: "), msg
@@ -415,16 +415,16 @@ def test_bad_inputs_are_bad_only_for_the_stated_reason() -> None:
 
 def test_load_case_errors_name_the_file(tmp_path: Path) -> None:
     missing = tmp_path / "none.toml"
-    with pytest.raises(HydraulicInputError, match=rf"^{re.escape(str(missing))}: cannot read"):
+    with pytest.raises(InputError, match=rf"^{re.escape(str(missing))}: cannot read"):
         load_case(missing)
     broken = tmp_path / "broken.toml"
     broken.write_text("name = \n")
-    with pytest.raises(HydraulicInputError, match=r"broken.toml: not valid TOML"):
+    with pytest.raises(InputError, match=r"broken.toml: not valid TOML"):
         load_case(broken)
     bad = tmp_path / "scene.toml"
     bad.write_text((SCENES / "triangular_f4.toml").read_text().replace(
         "tc_over_y1 = 0.36", "tc_over_y1 = 0.36\nthickness = 1.0"))
-    with pytest.raises(HydraulicInputError, match=r"scene.toml: unknown key 'thickness' in \[b"):
+    with pytest.raises(InputError, match=r"scene.toml: unknown key 'thickness' in \[b"):
         load_case(bad)
 
 
@@ -450,20 +450,20 @@ def test_scene_properties_use_the_hydraulics_module() -> None:
 def test_reservoir_scene_has_no_prescribed_inflow() -> None:
     sc = case_from_dict(RESERVOIR).scene
     for prop in ("y1", "v1", "froude", "q", "y2_belanger", "tailwater_depth"):
-        with pytest.raises(HydraulicInputError, match="result of the run, not an input"):
+        with pytest.raises(InputError, match="result of the run, not an input"):
             getattr(sc, prop)
 
 
 def test_python_api_validates_like_the_loader() -> None:
-    with pytest.raises(HydraulicInputError, match=r"^\[channel\] length = 0 must be > 0 \(m\)"):
+    with pytest.raises(InputError, match=r"^\[channel\] length = 0 must be > 0 \(m\)"):
         Channel(0.0)
-    with pytest.raises(HydraulicInputError, match=r"give exactly one of \[inflow\]"):
+    with pytest.raises(InputError, match=r"give exactly one of \[inflow\]"):
         Scene("x", Channel(5.0))
-    with pytest.raises(HydraulicInputError, match=r"Inflow.g = 9.81 m/s\^2 differs from"):
+    with pytest.raises(InputError, match=r"Inflow.g = 9.81 m/s\^2 differs from"):
         Scene("x", Channel(5.0), fluid=Fluid(g=9.80665), inflow=Inflow(0.1, 4.0))
-    with pytest.raises(HydraulicInputError, match=r"Scene.bed must be a Bed, got str"):
+    with pytest.raises(InputError, match=r"Scene.bed must be a Bed, got str"):
         Scene("x", Channel(5.0), bed="smooth", inflow=Inflow(0.1, 4.0))  # type: ignore[arg-type]
-    with pytest.raises(HydraulicInputError, match=r"\[bed\] end = 9 m must be <= \[channel\]"):
+    with pytest.raises(InputError, match=r"\[bed\] end = 9 m must be <= \[channel\]"):
         Scene("x", Channel(5.0), bed=Bed("triangular", 2.0, 1.0, 45.0, 1.0, 9.0),
               inflow=Inflow(0.1, 4.0))
     sc = Scene("x", Channel(5), inflow=Inflow(0.1, 4))
@@ -472,7 +472,7 @@ def test_python_api_validates_like_the_loader() -> None:
     loaded = case_from_dict({"name": "x", "channel": {"length": 5.0},
                              "inflow": {"y1": 0.1, "v1": 4.0}})
     assert Case(sc) == loaded and Case(sc).key() == loaded.key()
-    with pytest.raises(HydraulicInputError, match=r"Case.sph must be a SphNumerics, got dict"):
+    with pytest.raises(InputError, match=r"Case.sph must be a SphNumerics, got dict"):
         Case(sc, sph={"dx": 0.01})  # type: ignore[arg-type]
 
 
@@ -482,7 +482,7 @@ def test_sph_numerics_resolution() -> None:
     assert SphNumerics(particles_per_y1=20).resolve_dx(0.1) == pytest.approx(0.005, rel=1e-15)
     fixed = SphNumerics(dx=0.02)
     assert fixed.resolve_dx(123.0) == 0.02 and fixed.particles_per_y1 is None
-    with pytest.raises(HydraulicInputError, match=r"y1 = -1 must be > 0"):
+    with pytest.raises(InputError, match=r"y1 = -1 must be > 0"):
         SphNumerics().resolve_dx(-1.0)
 
 
@@ -495,12 +495,12 @@ def test_jump_scene_maps_onto_the_1d_model() -> None:
                            x_toe=1.0, g=9.81)
     smooth = load_case(SCENES / "smooth_f4.toml").jump_scene()
     assert smooth.tailwater is None and smooth.tailwater_depth == pytest.approx(0.5178908, 1e-6)
-    with pytest.raises(HydraulicInputError, match="flat bed, not shape = 'triangular'"):
+    with pytest.raises(InputError, match="flat bed, not shape = 'triangular'"):
         case_from_dict(BASE).jump_scene()
-    with pytest.raises(HydraulicInputError, match="not a weir"):
+    with pytest.raises(InputError, match="not a weir"):
         case_from_dict(patched(BASE, bed={"shape": "smooth"},
                                control={"kind": "weir", "height": 0.3})).jump_scene()
-    with pytest.raises(HydraulicInputError, match="result of the run"):
+    with pytest.raises(InputError, match="result of the run"):
         load_case(SCENES / "lopez2010.toml").jump_scene()
 
 

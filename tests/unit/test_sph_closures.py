@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph import closures as cl
 from sph import physics as ph
 from sph.flume import Flume, run_flume
@@ -26,9 +26,9 @@ def test_closure_names_give_their_terms() -> None:
                                                                          False)
     assert cl.closure_named("mixing_length").terms(q) == (0.01, 1e-6, False, True)
     assert set(cl.CLOSURES) == {"artificial", "sps", "eddy", "mixing_length"}
-    with pytest.raises(HydraulicInputError, match="must be one of"):
+    with pytest.raises(InputError, match="must be one of"):
         cl.closure_named("k-epsilon")
-    with pytest.raises(HydraulicInputError, match="kappa"):
+    with pytest.raises(InputError, match="kappa"):
         cl.MixingLength(kappa=-0.41)
 
 

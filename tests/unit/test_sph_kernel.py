@@ -19,7 +19,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import j0
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph import kernel as k
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -288,13 +288,13 @@ def test_smoothing_length_and_mass_values() -> None:
 
 @pytest.mark.parametrize("dx", [0.0, -0.01, math.nan, math.inf, "0.01", None, True])
 def test_smoothing_length_rejects_dx(dx) -> None:
-    with pytest.raises(HydraulicInputError, match="dx"):
+    with pytest.raises(InputError, match="dx"):
         k.smoothing_length(dx)
 
 
 @pytest.mark.parametrize("ratio", [0.99, 2.51, 0.0, -1.3, math.nan, math.inf, "1.3"])
 def test_smoothing_length_rejects_ratio(ratio) -> None:
-    with pytest.raises(HydraulicInputError, match="h_over_dx"):
+    with pytest.raises(InputError, match="h_over_dx"):
         k.smoothing_length(0.01, ratio)
 
 
@@ -305,13 +305,13 @@ def test_smoothing_length_rejects_ratio(ratio) -> None:
      (1e-200, 1e-200, "particle mass")],
 )
 def test_particle_mass_rejects(dx, rho0, name: str) -> None:
-    with pytest.raises(HydraulicInputError, match=name):
+    with pytest.raises(InputError, match=name):
         k.particle_mass(dx, rho0)
 
 
 @pytest.mark.parametrize("name", ["gaussian", "", "Wendland C2", 0, None])
 def test_kernel_kind_rejects(name) -> None:
-    with pytest.raises(HydraulicInputError, match="kernel") as info:
+    with pytest.raises(InputError, match="kernel") as info:
         k.kernel_kind(name)
     assert "'wendland'" in str(info.value) and "'cubic'" in str(info.value)
 
@@ -319,12 +319,12 @@ def test_kernel_kind_rejects(name) -> None:
 @pytest.mark.parametrize(("kind", "ratio"), [(2, 1.3), (-1, 1.3), (1.0, 1.3), (True, 1.3),
                                              (0, 0.0), (0, math.nan), (0, 10.5)])
 def test_lattice_density_ratio_rejects(kind, ratio) -> None:
-    with pytest.raises(HydraulicInputError, match="kind" if ratio == 1.3 else "h_over_dx"):
+    with pytest.raises(InputError, match="kind" if ratio == 1.3 else "h_over_dx"):
         k.lattice_density_ratio(kind, ratio)
 
 
 def test_errors_are_value_errors() -> None:
-    assert issubclass(HydraulicInputError, ValueError)
+    assert issubclass(InputError, ValueError)
 
 
 # --- pure Python path --------------------------------------------------------------------------

@@ -24,7 +24,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph import neighbours as nb
 from sph.neighbours import CellGrid, NeighbourSearch
 
@@ -301,9 +301,9 @@ def test_sort_reuse_with_fewer_particles() -> None:
 
 @pytest.mark.parametrize("cell", [0.0, -0.1, np.nan, np.inf])
 def test_bad_cell_size(cell: float) -> None:
-    with pytest.raises(HydraulicInputError, match="cell"):
+    with pytest.raises(InputError, match="cell"):
         CellGrid.covering(0.0, 1.0, 0.0, 1.0, cell)
-    with pytest.raises(HydraulicInputError, match="cell"):
+    with pytest.raises(InputError, match="cell"):
         CellGrid(0.0, 0.0, cell, 10, 10)
 
 
@@ -314,20 +314,20 @@ def test_bad_cell_size(cell: float) -> None:
     ((0.0, 1e6, 0.0, 1e6), "cells exceed"),
 ])
 def test_bad_grid_bounds(bounds: tuple[float, float, float, float], what: str) -> None:
-    with pytest.raises(HydraulicInputError, match=what):
+    with pytest.raises(InputError, match=what):
         CellGrid.covering(*bounds, 1e-3 if what == "cells exceed" else 0.1)
 
 
 def test_bad_grid_and_search_sizes() -> None:
-    with pytest.raises(HydraulicInputError, match="ncx"):
+    with pytest.raises(InputError, match="ncx"):
         CellGrid(0.0, 0.0, 0.1, 0, 10)
-    with pytest.raises(HydraulicInputError, match="ncy"):
+    with pytest.raises(InputError, match="ncy"):
         CellGrid(0.0, 0.0, 0.1, 10, 2.5)
     g = CellGrid.covering(0.0, 1.0, 0.0, 1.0, 0.1)
-    with pytest.raises(HydraulicInputError, match="n_max"):
+    with pytest.raises(InputError, match="n_max"):
         NeighbourSearch(g, 0)
     ns = NeighbourSearch(g, 5)
-    with pytest.raises(HydraulicInputError, match="n_max"):
+    with pytest.raises(InputError, match="n_max"):
         ns.sort(np.zeros(6), np.zeros(6))
 
 
@@ -337,7 +337,7 @@ def test_bad_radius(radius: float) -> None:
     ns = NeighbourSearch(g, 10)
     x, y = np.linspace(0.0, 1.0, 10), np.linspace(0.0, 1.0, 10)
     ns.sort(x, y)
-    with pytest.raises(HydraulicInputError, match="radius"):
+    with pytest.raises(InputError, match="radius"):
         ns.neighbour_counts(x, y, radius)
     assert ns.neighbour_counts(x, y, 0.1).shape == (10,)  # = cell is allowed
 
@@ -352,7 +352,7 @@ def test_nonfinite_position_names_particle(bad: int, value: float, coord: str) -
     (x if coord == "x" else y)[bad] = value
     (x if coord == "x" else y)[bad + 5] = np.nan  # a later one: the first is named
     x0, y0 = x.copy(), y.copy()
-    with pytest.raises(HydraulicInputError, match=rf"particle {bad} has a non-finite position"):
+    with pytest.raises(InputError, match=rf"particle {bad} has a non-finite position"):
         ns.sort(x, y)
     np.testing.assert_array_equal(x, x0)  # nothing was permuted
     np.testing.assert_array_equal(y, y0)
@@ -364,26 +364,26 @@ def test_bad_arrays() -> None:
     g = CellGrid.covering(0.0, 1.0, 0.0, 1.0, 0.1)
     ns = NeighbourSearch(g, 10)
     x, y = np.linspace(0.0, 1.0, 10), np.linspace(0.0, 1.0, 10)
-    with pytest.raises(HydraulicInputError, match="x has 10 particles but y has 9"):
+    with pytest.raises(InputError, match="x has 10 particles but y has 9"):
         ns.sort(x, y[:9])
-    with pytest.raises(HydraulicInputError, match="float64"):
+    with pytest.raises(InputError, match="float64"):
         ns.sort(x.astype(np.float32), y)
-    with pytest.raises(HydraulicInputError, match="extra array 1"):
+    with pytest.raises(InputError, match="extra array 1"):
         ns.sort(x, y, np.zeros(10), np.zeros(9))
-    with pytest.raises(HydraulicInputError, match="extra array 0"):
+    with pytest.raises(InputError, match="extra array 0"):
         ns.sort(x, y, np.zeros((10, 2)))
-    with pytest.raises(HydraulicInputError, match="object"):
+    with pytest.raises(InputError, match="object"):
         ns.sort(x, y, np.empty(10, dtype=object))
     ro = np.zeros(10)
     ro.flags.writeable = False
-    with pytest.raises(HydraulicInputError, match="read-only"):
+    with pytest.raises(InputError, match="read-only"):
         ns.sort(x, y, ro)
-    with pytest.raises(HydraulicInputError, match="twice"):
+    with pytest.raises(InputError, match="twice"):
         ns.sort(x, y, x)
-    with pytest.raises(HydraulicInputError, match="sort"):
+    with pytest.raises(InputError, match="sort"):
         ns.neighbour_counts(x, y, 0.1)  # never sorted
     ns.sort(x, y)
-    with pytest.raises(HydraulicInputError, match="out"):
+    with pytest.raises(InputError, match="out"):
         ns.neighbour_counts(x, y, 0.1, out=np.zeros(10))
 
 

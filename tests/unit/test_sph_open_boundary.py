@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.flume import Flume, FlumeProbe
 from sph.open_boundary import OUTLET_WINDOW, OpenBoundaries, TailwaterController
 from sph.physics import FLUID, INACTIVE, INFLOW, OUTFLOW
@@ -90,15 +90,15 @@ def test_open_boundaries_validate():
     kw = dict(x_in=0.0, bed_in=0.0, y1=0.1, v1=1.0, dx=0.01, x_out=1.0, x_end=1.1, tailwater=0.5,
               park=(-1.0, 2.0), rho0=1000.0, c0=20.0, g=9.81)
     OpenBoundaries(**kw)
-    with pytest.raises(HydraulicInputError, match="x_in < x_out < x_end"):
+    with pytest.raises(InputError, match="x_in < x_out < x_end"):
         OpenBoundaries(**{**kw, "x_end": 0.5})
-    with pytest.raises(HydraulicInputError, match="v1"):
+    with pytest.raises(InputError, match="v1"):
         OpenBoundaries(**{**kw, "v1": -1.0})
-    with pytest.raises(HydraulicInputError, match="columns"):
+    with pytest.raises(InputError, match="columns"):
         OpenBoundaries(**{**kw, "columns": 2})
-    with pytest.raises(HydraulicInputError, match="outlet_depth"):
+    with pytest.raises(InputError, match="outlet_depth"):
         OpenBoundaries(**{**kw, "outlet_depth": "level"})
-    with pytest.raises(HydraulicInputError, match="outlet_depth"):
+    with pytest.raises(InputError, match="outlet_depth"):
         Flume(y1=Y1, v1=V1, dx=Y1 / 4, outlet_depth="level")
 
 

@@ -21,7 +21,7 @@ import numba
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph import physics as ph
 from sph import repulsive as rp
 from sph.neighbours import CellGrid, NeighbourSearch
@@ -284,7 +284,7 @@ def test_wall_line_geometry(seg, db: float) -> None:
 
 def test_wall_line_conventions_and_errors() -> None:
     """A bottom drawn left to right pushes up; an exact multiple of db gets no extra particle;
-    bad input raises HydraulicInputError; REPULSIVE is the kind sph.physics skips."""
+    bad input raises InputError; REPULSIVE is the kind sph.physics skips."""
     xs, ys, nx, ny = rp.wall_line(0.0, 0.0, 1.0, 0.0, 0.1)
     assert xs.size == 11 and np.all(nx == 0.0) and np.all(ny == 1.0)
     assert rp.wall_line(0.0, 0.0, 0.3, 0.0, 0.1)[0].size == 4  # 0.3/0.1 = 2.9999999999999996
@@ -294,7 +294,7 @@ def test_wall_line_conventions_and_errors() -> None:
                      ((0.0, 0.0, 1.0, 0.0, math.inf), {}),
                      ((0.0, 0.0, 1.0, 0.0, 0.1), {"normal_side": 0}),
                      ((0.0, 0.0, 1.0, 0.0, 0.1), {"normal_side": True})]:
-        with pytest.raises(HydraulicInputError):
+        with pytest.raises(InputError):
             rp.wall_line(*args, **kw)
 
 
@@ -353,11 +353,11 @@ def test_offset_polyline_keeps_each_segment_a_distance_behind_its_face() -> None
     got = rp.offset_polyline(box, d)
     np.testing.assert_allclose(got[1], [-d, -d], rtol=1e-12)
     assert np.hypot(*(got[1] - box[1])) == pytest.approx(d * math.sqrt(2.0))
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         rp.offset_polyline(np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]), d)
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         rp.offset_polyline(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), d)
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         rp.wall_polyline(V_BED, 0.0)
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.physics import FLUID
 from sph.settle import settle
 from sph.simulation import Simulation
@@ -51,7 +51,7 @@ def test_drag_removes_the_start_up_motion_and_the_input_is_untouched():
                                                (1.0, math.inf)])
 def test_rejects_bad_times(t_settle, tau):
     particles, scheme, domain = _tank()
-    with pytest.raises(HydraulicInputError, match="positive time"):
+    with pytest.raises(InputError, match="positive time"):
         settle(particles, scheme, domain, t_settle, tau)
 
 
@@ -65,7 +65,7 @@ def test_standoff_falls_with_depth() -> None:
     s = Scheme(dx=0.05, c0=40.0, alpha=0.1, gravity=(0.0, -9.81))
     shallow, deep = standoff(0.2, s, threads=1), standoff(0.8, s, threads=1)
     assert 0.5 * s.dx < deep < shallow < 2.0 * s.h
-    with pytest.raises(HydraulicInputError, match="3 rows"):
+    with pytest.raises(InputError, match="3 rows"):
         standoff(0.1, s)
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.particles import Particles, fluid_block, hydrostatic_density
 from sph.physics import BOUNDARY, FLUID
 from sph.simulation import Domain, Scheme, Simulation
@@ -138,7 +138,7 @@ def test_hydrostatic_density_with_surface():
 ])
 def test_invalid_input_names_the_quantity(kwargs, word):
     args = {"points": L_SHAPE, "dx": DX, "rho0": RHO0} | kwargs
-    with pytest.raises(HydraulicInputError, match=word):
+    with pytest.raises(InputError, match=word):
         polyline_walls(**args)
 
 

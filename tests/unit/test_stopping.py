@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.stopping import (
     CONVERGED,
     FIXED,
@@ -50,7 +50,7 @@ def test_the_flume_rules_scale_with_the_inflow_time():
                                 {"batch": 1.0}])
 def test_bad_rules_are_refused(kw):
     args = {"window": 1.0, "average": 2.0, "batch": 0.5, "toe_tol": 0.1} | kw
-    with pytest.raises(HydraulicInputError):
+    with pytest.raises(InputError):
         SteadyStop(**args)
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from reference.scene import case_from_dict, load_case
 from validation.cli import main
 from validation.run_scene import run_case
@@ -84,7 +84,7 @@ def test_nested_tables_are_dotted_keys():
     ({"name": ""}, ["name"]),
 ])
 def test_bad_sweep_files(over, words):
-    with pytest.raises(HydraulicInputError) as exc:
+    with pytest.raises(InputError) as exc:
         _sweep(**over)
     msg = str(exc.value)
     assert msg.startswith("s.toml") and "\n" not in msg
@@ -95,7 +95,7 @@ def test_bad_sweep_files(over, words):
 def test_load_sweep_file_and_cli_error(tmp_path, capsys):
     path = tmp_path / "sw.toml"
     path.write_text(f'base = "{SMOOTH}"\nmethods = ["belanger"]\ncolour = 1\n', encoding="utf-8")
-    with pytest.raises(HydraulicInputError, match="'colour'"):
+    with pytest.raises(InputError, match="'colour'"):
         load_sweep(path)
     assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from reference.errors import HydraulicInputError
+from reference.errors import InputError
 from sph.dambreak import DamBreak, run_dambreak
 from sph.physics import FLUID, REPULSIVE
 from validation.sph_suite import front_error
@@ -63,7 +63,7 @@ def test_repulsive_dambreak_with_sps_and_mls_against_martin_moyce():
 
 
 def test_repulsive_dambreak_rejects_bad_input():
-    with pytest.raises(HydraulicInputError, match="boundary"):
+    with pytest.raises(InputError, match="boundary"):
         DamBreak(boundary="ghost")
-    with pytest.raises(HydraulicInputError, match="gate"):
+    with pytest.raises(InputError, match="gate"):
         DamBreak().build(gate=True)
