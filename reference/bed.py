@@ -400,7 +400,8 @@ class Bed:
         return n + (n % 2)
 
     def profile(self, x0: float, x1: float, max_spacing: float) -> NDArray[np.float64]:
-        """Polyline of the bed face from ``x0`` to ``x1``, e.g. for ``sph.walls.polyline_walls``.
+        """Polyline of the bed face from ``x0`` to ``x1``, e.g. for
+        ``sph.engine.walls.polyline_walls``.
 
         Parameters
         ----------
@@ -766,7 +767,8 @@ class ProfileBed:
         return z.reshape(xa.shape)
 
     def profile(self, x0: float, x1: float, max_spacing: float) -> NDArray[np.float64]:
-        """Polyline of the bed face from ``x0`` to ``x1``, e.g. for ``sph.walls.polyline_walls``.
+        """Polyline of the bed face from ``x0`` to ``x1``, e.g. for
+        ``sph.engine.walls.polyline_walls``.
 
         Parameters
         ----------

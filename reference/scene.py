@@ -699,7 +699,7 @@ class SphNumerics:
         the artificial viscosity with a uniform eddy viscosity ``eddy_coefficient * q`` (the
         flume only: the closure that mixes the wall jet under the roller, docs/flume.md); or
         the artificial viscosity with the mixing-length eddy viscosity nu_t = l_m^2 |S|
-        (``"mixing_length"``, the flume only; :mod:`sph.closures`).
+        (``"mixing_length"``, the flume only; :mod:`sph.engine.closures`).
     boundary : {"dynamic", "repulsive"}
         Dynamic boundary particles (Crespo et al. 2007) or repulsive ones (Monaghan & Kos
         1999, the paper's eq. 20): the bed and the gate of the flume (the reservoir
@@ -716,7 +716,7 @@ class SphNumerics:
         ``stop = "steady"``: the shortest window).
     stop : {"steady", "fixed"}
         When a flume run ends: once the jump has settled and the averaged y2 has converged
-        (``"steady"``, :mod:`sph.stopping`, with ``t_end`` as the cap), or at ``t_end``
+        (``"steady"``, :mod:`sph.measurement.stopping`, with ``t_end`` as the cap), or at ``t_end``
         (``"fixed"``). A reservoir release always runs to ``t_end``.
     output_every : float or None
         Interval between snapshots [s], > 0; None writes none.

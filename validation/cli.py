@@ -24,7 +24,7 @@ from typing import Any, NoReturn
 
 from reference.errors import InputError, OutputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
-from sph.checkpoint import RunInterrupted
+from sph.io.checkpoint import RunInterrupted
 from validation.output_folder import check_output_folder, output_error
 
 EXIT_ERROR = 2
@@ -73,7 +73,7 @@ _RANGES: dict[tuple[str, str], tuple[float, bool, float | None]] = {
     ("jump", "dx"): (0.0, False, None), ("jump", "cells"): (10.0, True, None),
     ("jump", "courant"): (0.0, False, 1.0), ("jump", "t_max"): (0.0, False, None),
     ("jump", "t_end"): (0.0, False, None), ("run", "t_end"): (0.0, False, None),
-    # the dam break's a, dx, t_end are checked by sph.dambreak.DamBreak, --threads below
+    # the dam break's a, dx, t_end are checked by sph.scenarios.dambreak.DamBreak, --threads below
     ("dambreak", "snapshot_every"): (0.0, False, None), ("sweep", "workers"): (1.0, True, None),
 }
 _UNITS = {"y1": " m", "v1": " m/s", "tailwater": " m", "length": " m", "dx": " m",
@@ -313,7 +313,7 @@ def _checkpoint_options(args: argparse.Namespace) -> dict[str, float | None]:
 def _resumed_case(args: argparse.Namespace) -> tuple[Any, str]:
     """The case of the flume/reservoir checkpoint in --resume DIR (checked against SCENE)."""
     from reference.scene import load_case
-    from sph.checkpoint import CHECKPOINT_FILE, load_checkpoint
+    from sph.io.checkpoint import CHECKPOINT_FILE, load_checkpoint
 
     if args.method not in (None, "sph"):
         raise InputError(f"--resume continues an SPH run; --method is {args.method}")
@@ -408,7 +408,7 @@ class SimProgress(Progress):
 
     LINE_EVERY = 30.0  # s of wall time between lines when stderr is not a terminal
     first: tuple[float, int] | None = None  # (t [s], step) of the first call
-    note: str = ""  # set by the runner before each call (sph.flume.run_flume)
+    note: str = ""  # set by the runner before each call (sph.scenarios.flume.run_flume)
 
     def __init__(self, label: str, enabled: bool | None = None) -> None:
         super().__init__(label, enabled)
@@ -439,16 +439,17 @@ class SimProgress(Progress):
 
 
 def _cmd_dambreak(args: argparse.Namespace) -> int:
-    from sph.dambreak import DamBreak, run_dambreak
-    from sph.output import SnapshotWriter
-    from sph.simulation import Callback, SimulationError
+    from sph.engine.simulation import Callback, SimulationError
+    from sph.io.output import SnapshotWriter
+    from sph.scenarios.dambreak import DamBreak, run_dambreak
     from validation.run_scene import solver_error
     from validation.sph_suite import front_error
 
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
-    # repulsive walls: the column is settled behind a gate first (sph.dambreak, sph.settle)
-    from sph.checkpoint import Checkpointer
+    # repulsive walls: the column is settled behind a gate first (sph.scenarios.dambreak,
+    # sph.engine.settle)
+    from sph.io.checkpoint import Checkpointer
 
     schedule = _checkpoint_options(args)
     out_dir = args.out if args.out else args.resume
@@ -481,7 +482,7 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
     if out_dir:
         from pathlib import Path
 
-        from sph.atomic import atomic_write_text
+        from sph.io.atomic import atomic_write_text
 
         atomic_write_text(Path(out_dir, "dambreak.json"), _finite_json(out))
     if args.json:

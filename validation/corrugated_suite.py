@@ -12,7 +12,8 @@ laboratory studies of ``data/corrugated_bed_findings.csv`` report the tailwater 
 lower and the jump 35-50 % shorter on corrugated beds.
 
 :func:`corrugated_suite` runs the scenes ``data/scenes/<bed>_f4.toml`` (y1 = 0.1 m, F1 = 4,
-the tailgate controller holding the toe at 1 m) in the SPH flume (:mod:`sph.flume`) with the
+the tailgate controller holding the toe at 1 m) in the SPH flume (:mod:`sph.scenarios.flume`) with
+the
 same numerics, measures per bed the tailwater that holds the jump, y2, E_L/E1, the jump
 length, the toe (each mean +- std over the averaging window), the specific energy at a section
 upstream and downstream of the jump over time, and the vorticity field, and compares the
@@ -38,7 +39,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
-from sph.atomic import atomic_savefig
+from sph.io.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
 
@@ -305,9 +306,10 @@ def high_vorticity_threshold(y1: float, v1: float, g: float = 9.81) -> float:
 
 
 class VorticityProbe:
-    """Callback fn(sim) for :func:`sph.flume.run_flume`'s ``snapshots``: the area of |omega| >
+    """Callback fn(sim) for :func:`sph.scenarios.flume.run_flume`'s ``snapshots``: the area of
+    |omega| >
     ``threshold`` [m^2 per m width] at each call from ``t_from`` [s] on, on the grid of
-    :func:`sph.flume.final_fields` (spacing dx, from the lowest bed point to 1.5 y_t)."""
+    :func:`sph.scenarios.flume.final_fields` (spacing dx, from the lowest bed point to 1.5 y_t)."""
 
     def __init__(self, flume: Any, t_from: float, threshold: float) -> None:
         self.flume, self.t_from, self.threshold = flume, float(t_from), float(threshold)
@@ -322,7 +324,7 @@ class VorticityProbe:
     def __call__(self, sim: Any) -> None:
         if sim.t < self.t_from:
             return
-        from sph.jump_diagnostics import vorticity_grid
+        from sph.measurement.jump_diagnostics import vorticity_grid
 
         p = sim.p
         om = vorticity_grid(p.x, p.y, p.u, p.v, p.rho, p.kind, sim.s.mass, sim.s.h, self.xg,
@@ -350,7 +352,7 @@ class VorticityProbe:
 def vorticity_probe(flume: Any, t_end: float, average: float
                     ) -> tuple[VorticityProbe, dict[str, Any]]:
     """A :class:`VorticityProbe` over the averaging window of a run to ``t_end`` [s] and the
-    keywords that make :func:`sph.flume.run_flume` call it and keep the final field."""
+    keywords that make :func:`sph.scenarios.flume.run_flume` call it and keep the final field."""
     probe = VorticityProbe(flume, t_end - average,
                            high_vorticity_threshold(flume.y1_eff, flume.v1, flume.g))
     return probe, {"snapshots": probe, "fields": True,
@@ -381,7 +383,7 @@ def _flume(bed: str, particles_per_y1: float, viscosity: str, f1: float | None =
     inflow speed of ``f1`` and the controller's first tailwater are the flume's, not the
     scene's."""
     from reference.scene import load_case
-    from sph.flume import flume_from_case
+    from sph.scenarios.flume import flume_from_case
     from validation.run_scene import with_sph_numerics
 
     path = SCENES_DIR / f"{bed}_f4.toml"
@@ -420,7 +422,7 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     t_end, average : float
         Simulated time and the averaging window at its end [s].
     viscosity : str
-        A closure name of :mod:`sph.closures`: "mixing_length" (the report's,
+        A closure name of :mod:`sph.engine.closures`: "mixing_length" (the report's,
         :data:`validation.defaults.CORRUGATED_VISCOSITY`), "artificial", "sps" or "eddy".
     f1 : float, optional
         Inflow Froude number instead of the scene's (V1 = F1 sqrt(g y1), y1 kept).
@@ -436,7 +438,7 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
         (:data:`validation.defaults.CORRUGATED_START_TAILWATER`).
     boundary, mls_every
         The bed's and gate's walls ("dynamic" or "repulsive") and the MLS filter's interval
-        (0: off) of :class:`sph.flume.Flume`; the source paper's configuration is
+        (0: off) of :class:`sph.scenarios.flume.Flume`; the source paper's configuration is
         :data:`validation.defaults.PAPER_CONFIGURATION`.
 
     Returns
@@ -543,7 +545,7 @@ def claim_rows(beds: Mapping[str, Mapping[str, Any]],
             continue
         # the jump length as the end of the mean surface's rise: on a corrugated bed the
         # surface falls on past the jump under the bed's drag and never levels out
-        # (sph.flume.summarise), so the levelling point is not found there. The tailwater
+        # (sph.scenarios.flume.summarise), so the levelling point is not found there. The tailwater
         # claim is read as the conjugate depth y2 just past the jump (the studies' "tailwater
         # or conjugate depth"): the outlet's tailwater adds the friction loss of the reach
         # between the jump and the outlet, which depends on the flume's length

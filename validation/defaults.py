@@ -3,13 +3,13 @@
 ``FLUME_VISCOSITY``: the viscous closure of the report's smooth-bed SPH flume runs
 (``sph_default``, ``froude_sph``, ``accuracy_speed``) and of data/scenes/smooth_f4.toml:
 ``"eddy"``, the artificial viscosity plus a uniform eddy viscosity of 0.05 q with a free-slip
-bed (:class:`sph.flume.Flume`). Measured against the artificial viscosity alone and the
+bed (:class:`sph.scenarios.flume.Flume`). Measured against the artificial viscosity alone and the
 paper's laminar + SPS model in docs/flume.md, "The eddy-viscosity closure": at F1 = 4 and 10
 particles per y1 it brings y2 from 10-15 % to 2.9 % below Belanger's.
 
 ``CORRUGATED_VISCOSITY``: the closure of the corrugated-bed suite, all four beds alike (its
 smooth bed is run with it too, so the comparison is like for like): ``"mixing_length"``, the
-artificial viscosity plus the mixing-length eddy viscosity (:mod:`sph.closures`; its outer
+artificial viscosity plus the mixing-length eddy viscosity (:mod:`sph.engine.closures`; its outer
 constant from the smooth bed at F1 = 4, every corrugated bed a prediction). With the
 artificial viscosity alone the smooth bed's jet does not mix (y2 10-15 % low) and the beds
 barely differ (docs/flume.md).

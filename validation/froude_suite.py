@@ -3,7 +3,7 @@
 Each point is data/scenes/smooth_f4.toml (y1 = 0.1 m, the tailgate holding the toe at 1 m)
 with the inflow velocity set for the point's F1 (:func:`froude_case`), run with
 
-- SPH: the flume of :mod:`sph.flume` with the report's closure (``FLUME_VISCOSITY``, the
+- SPH: the flume of :mod:`sph.scenarios.flume` with the report's closure (``FLUME_VISCOSITY``, the
   eddy viscosity, as the report's SPH default case), measured over the last ``average``
   seconds: y2 and E_L/E1 (mean ± std), the measured inflow (y1, F1 midway between the gate
   and the toe), the toe, the tailwater;
@@ -24,7 +24,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from sph.atomic import atomic_savefig
+from sph.io.atomic import atomic_savefig
 from validation.compare import relative_error
 from validation.datasets import DATA_DIR
 from validation.defaults import FLUME_VISCOSITY
@@ -121,13 +121,14 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
     -------
     dict
         The shape of the report's ``sph_default`` result: ``dx, particles_per_y1, t_end,
-        average, viscosity, scene`` and ``summary`` (the :class:`sph.flume.FlumeRun` summary
+        average, viscosity, scene`` and ``summary`` (the :class:`sph.scenarios.flume.FlumeRun`
+        summary
         plus ``y1_injected``, ``F1_nominal``, ``target_toe``, ``y2_belanger_nominal``), or
         ``error`` (the health check's message, or why the measurement failed) and
         ``wall_time_s`` for a failed run.
     """
     from reference.errors import InputError, SolverError
-    from sph.flume import flume_from_case
+    from sph.scenarios.flume import flume_from_case
     from validation.run_scene import run_sph_flume, with_sph_numerics
 
     case = with_sph_numerics(froude_case(f1), particles_per_y1=particles_per_y1,
@@ -145,7 +146,7 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
     except InputError as exc:
         # measured at F1 = 8, 5 per y1, 3 s: the run finished, the jump drowned at the gate
         # and the inflow read between gate and toe was subcritical (F1 = 0.79), so
-        # sph.flume.summarise's Belanger of it raised: a failed point, with what happened
+        # sph.scenarios.flume.summarise's Belanger of it raised: a failed point, with what happened
         return base | {"error": f"the run reached t = {t_end:g} s but its measurement "
                                 f"failed: {exc} (the stream read between the gate and the toe "
                                 "is subcritical: the jump is drowned at the gate)",

@@ -1,6 +1,7 @@
 """The source paper's validation case in SPH: the Lopez et al. (2010) reservoir release.
 
-:func:`lopez_suite` runs ``data/scenes/lopez2010.toml`` (:mod:`sph.reservoir`), optionally at
+:func:`lopez_suite` runs ``data/scenes/lopez2010.toml`` (:mod:`sph.scenarios.reservoir`),
+optionally at
 a coarser spacing and a shorter time for a quick report, and compares y1, v1, F1 and y2 at
 5, 10, 15 and 20 s with the source paper's Table 1 (``data/lopez2010_table1.csv``: its SPH1
 and SPH2 columns and Belanger's y2 of its y1, F1). :func:`plot_lopez` draws y2(t) with the
@@ -18,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from reference.scene import load_case
-from sph.atomic import atomic_savefig
-from sph.reservoir import ReservoirResult, reservoir_from_case, run_reservoir
+from sph.io.atomic import atomic_savefig
+from sph.scenarios.reservoir import ReservoirResult, reservoir_from_case, run_reservoir
 from validation.datasets import DATA_DIR, lopez2010_table1
 
 SCENE = DATA_DIR / "scenes" / "lopez2010.toml"

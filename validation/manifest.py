@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sph.atomic import atomic_write_text
+from sph.io.atomic import atomic_write_text
 
 MANIFEST_NAME = "manifest.json"
 MANIFEST_VERSION = 1
@@ -109,7 +109,7 @@ def _scene_record(path: str) -> tuple[dict[str, Any], str | None]:
 
 def _checkpoint_record(folder: Path) -> tuple[dict[str, Any] | None, str | None]:
     """The scene of the checkpoint in `folder` (its ``checkpoint.json``), when there is one."""
-    from sph.checkpoint import CHECKPOINT_INFO
+    from sph.io.checkpoint import CHECKPOINT_INFO
 
     try:
         info = json.loads((folder / CHECKPOINT_INFO).read_text(encoding="utf-8"))

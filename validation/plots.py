@@ -1,7 +1,7 @@
 """Shared charts of an SPH flume run (the report's default case; the same picture as
 ``hjump run --out``'s ``jump.png``).
 
-The functions take plain mappings of arrays or lists (a :class:`sph.flume.FlumeRun`'s
+The functions take plain mappings of arrays or lists (a :class:`sph.scenarios.flume.FlumeRun`'s
 ``profile`` and ``series``, or their JSON copies, where ``None`` stands for a missing
 value), so a cached result draws the same chart as a fresh one.
 """
@@ -16,7 +16,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
-from sph.atomic import atomic_savefig
+from sph.io.atomic import atomic_savefig
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -37,7 +37,7 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from sph.atomic import atomic_open, atomic_savefig, atomic_write_text  # noqa: E402
+from sph.io.atomic import atomic_open, atomic_savefig, atomic_write_text  # noqa: E402
 from validation import accuracy_suite, froude_suite, sph_suite  # noqa: E402
 from validation import stability_suite as stability  # noqa: E402
 from validation import swe1d_suite as suite  # noqa: E402
@@ -113,7 +113,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
                 progress: Callable[..., None] | None = None,
                 fields: bool = False) -> dict[str, Any]:
     """The SPH default case: data/scenes/smooth_f4.toml (y1 = 0.1 m, F1 = 4, the tailgate
-    holding the toe at 1 m) in the flume of :mod:`sph.flume`, against Belanger.
+    holding the toe at 1 m) in the flume of :mod:`sph.scenarios.flume`, against Belanger.
 
     Parameters
     ----------
@@ -127,7 +127,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
     threads : int, optional
         Numba threads (default: Numba's, NUMBA_NUM_THREADS).
     progress : callable, optional
-        progress(t, t_end, n_steps, wall_s) of :meth:`sph.simulation.Simulation.run`.
+        progress(t, t_end, n_steps, wall_s) of :meth:`sph.engine.simulation.Simulation.run`.
     fields : bool
         Also the vorticity: the high-vorticity area over the window and the final field
         (``fields``, :class:`validation.corrugated_suite.VorticityProbe`), so that the
@@ -136,7 +136,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
     Returns
     -------
     dict
-        ``summary``: the :class:`sph.flume.FlumeRun` summary (each measured quantity with
+        ``summary``: the :class:`sph.scenarios.flume.FlumeRun` summary (each measured quantity with
         ``_std``; ``y2_belanger``, ``EL_over_E1_belanger`` of the *measured* inflow) plus
         ``y1_injected``, ``F1_nominal``, ``target_toe`` [m] and the differences
         ``y2_rel_error``, ``EL_over_E1_error`` (absolute), ``toe_error`` [m],
@@ -148,7 +148,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
     """
     from reference.errors import SolverError
     from reference.scene import load_case
-    from sph.flume import flume_from_case
+    from sph.scenarios.flume import flume_from_case
     from validation.compare import relative_error as rel
     from validation.run_scene import run_sph_flume, with_sph_numerics
 
@@ -934,7 +934,7 @@ def _sph_default_html(sd: dict[str, Any], charts: dict[str, Path]) -> list[str]:
         f"<td>{html.escape(r['target'])}</td><td>{r['verdict']}</td></tr>"
         for r in sph_verdicts(sd))
     return head + [
-        f"<p>The flume of sph.flume at {sd['particles_per_y1']:g} particles per y1 (dx = "
+        f"<p>The flume of sph.scenarios.flume at {sd['particles_per_y1']:g} particles per y1 (dx = "
         f"{sd['dx']:g} m), {sd['viscosity']} viscosity, the tailwater controller holding the "
         f"toe at {s['target_toe']:g} m; {sd['t_end']:g} s of flow, each figure the mean ± std "
         f"over the last {sd['average']:g} s. Belanger's y2 and E_L/E1 are those of the "

@@ -2,8 +2,8 @@
 
 Methods: ``belanger`` (analytic, smooth bed), ``swe1d`` (the 1D model; smooth bed, depth or
 tailgate control; with ``out`` its steady profile as ``profile.csv`` and ``profile.png``) and
-``sph`` (the flume of :mod:`sph.flume`; a ``[reservoir]`` scene runs
-the reservoir release of :mod:`sph.reservoir` instead). Every answer carries its wall
+``sph`` (the flume of :mod:`sph.scenarios.flume`; a ``[reservoir]`` scene runs
+the reservoir release of :mod:`sph.scenarios.reservoir` instead). Every answer carries its wall
 time and, for SPH, each measured quantity its ``_std`` (fluctuation over the averaging
 window). With ``out`` the run writes ``summary.json``; SPH also writes ``series.csv`` (time
 series), ``profile.csv`` (time-averaged surface), ``fields.nc`` (vorticity and velocity on a
@@ -26,7 +26,7 @@ import numpy as np
 from reference.errors import InputError, SolverError
 from reference.hydraulics import belanger
 from reference.scene import Case
-from sph.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
+from sph.io.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
 from validation.output_folder import check_free_space, sph_output_bytes
 
 METHODS = ("belanger", "swe1d", "sph")
@@ -102,12 +102,12 @@ def _write_swe1d_files(out: Path, profile: dict[str, list[float]],
 
 def _checkpointer(case: Case, kind: str, out_dir: str | Path | None,
                   schedule: dict[str, float | None] | None) -> Any:
-    """A :class:`sph.checkpoint.Checkpointer` in `out_dir` on `schedule` (keys every_t,
-    every_wall of the CLI; :meth:`~sph.checkpoint.Checkpointer.from_schedule`), or None
+    """A :class:`sph.io.checkpoint.Checkpointer` in `out_dir` on `schedule` (keys every_t,
+    every_wall of the CLI; :meth:`~sph.io.checkpoint.Checkpointer.from_schedule`), or None
     without `out_dir` or `schedule`."""
     if out_dir is None or schedule is None:
         return None
-    from sph.checkpoint import Checkpointer
+    from sph.io.checkpoint import Checkpointer
 
     ck = Checkpointer.from_schedule(out_dir, kind, schedule,
                                     meta={"key": case.key(), "scene": case.scene.name})
@@ -127,7 +127,7 @@ def solver_error(exc: Exception, out_dir: str | Path | None) -> SolverError:
     """The SolverError of a failed SPH run; its last state saved under `out_dir`."""
     state = getattr(exc, "state", None)
     if out_dir is not None and state is not None:
-        from sph.output import write_failed_state
+        from sph.io.output import write_failed_state
 
         return SolverError(f"{exc}; last state: {write_failed_state(exc, out_dir)}")
     return SolverError(str(exc))
@@ -141,9 +141,9 @@ class SphRun:
     ----------
     case : reference.scene.Case
         The case that ran (its ``[numerics.sph]`` gave resolution, closure and times).
-    flume : sph.flume.Flume
+    flume : sph.scenarios.flume.Flume
         The flume that ran.
-    result : sph.flume.FlumeRun
+    result : sph.scenarios.flume.FlumeRun
         Its series, time-mean profile, summary and final fields.
     wall_time_s : float
         Wall time of the build and the run [s].
@@ -190,8 +190,8 @@ def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None =
     ----------
     case : reference.scene.Case
         A scene with an ``[inflow]``.
-    flume : sph.flume.Flume, optional
-        The flume to run (default ``sph.flume.flume_from_case(case)``); a caller that
+    flume : sph.scenarios.flume.Flume, optional
+        The flume to run (default ``sph.scenarios.flume.flume_from_case(case)``); a caller that
         changes what the scene does not hold (the inflow speed of a Froude ladder, the
         controller's first tailwater) passes it.
     out_dir : str or Path, optional
@@ -223,9 +223,9 @@ def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None =
     OutputError
         Too little room in `out_dir`.
     """
-    from sph.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
-    from sph.output import SnapshotWriter
-    from sph.simulation import SimulationError
+    from sph.engine.simulation import SimulationError
+    from sph.io.output import SnapshotWriter
+    from sph.scenarios.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
 
     t0 = time.perf_counter()
     num = case.sph
@@ -257,7 +257,7 @@ def run_sph(case: Case, out_dir: str | Path | None = None,
     A scene with a ``[reservoir]`` runs the reservoir release instead (:func:`run_sph_reservoir`).
     `checkpoint` (a schedule: keys every_t, every_wall [s], None = off) writes checkpoints into
     `out_dir`; `resume` continues the run whose checkpoint is in that folder
-    (:mod:`sph.checkpoint`).
+    (:mod:`sph.io.checkpoint`).
     """
     if case.scene.reservoir is not None:
         return run_sph_reservoir(case, out_dir, progress, checkpoint, resume)
@@ -274,17 +274,18 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
                       progress: Callable[..., None] | None = None,
                       checkpoint: dict[str, float | None] | None = None,
                       resume: str | Path | None = None) -> dict[str, Any]:
-    """The reservoir release of a ``[reservoir]`` scene (:mod:`sph.reservoir`), measured.
+    """The reservoir release of a ``[reservoir]`` scene (:mod:`sph.scenarios.reservoir`), measured.
 
-    Returns the summary of :func:`sph.reservoir.run_reservoir` (y1, v1, F1, y2, y2_belanger,
+    Returns the summary of :func:`sph.scenarios.reservoir.run_reservoir` (y1, v1, F1, y2,
+    y2_belanger,
     x_toe with ``_std``, averaged over the steady part; mass balance; costs) plus ``table``:
     ``[{t, y1, v1, F1, x_front, y2, y2_belanger}, ...]`` at 5, 10, 15, 20 s. With ``out_dir``
     also ``series.csv``, ``surfaces.csv``, ``table.csv``, VTU snapshots every
     ``output_every`` (``particles.pvd``) and the PNGs of :func:`validation.lopez_suite.plot_lopez`.
     """
-    from sph.output import SnapshotWriter
-    from sph.reservoir import reservoir_from_case, run_reservoir
-    from sph.simulation import SimulationError
+    from sph.engine.simulation import SimulationError
+    from sph.io.output import SnapshotWriter
+    from sph.scenarios.reservoir import reservoir_from_case, run_reservoir
 
     t0 = time.perf_counter()
     release = reservoir_from_case(case)

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from sph.dambreak import DamBreak, run_dambreak
-from sph.tank import HydrostaticTank, run_tank
+from sph.scenarios.dambreak import DamBreak, run_dambreak
+from sph.scenarios.tank import HydrostaticTank, run_tank
 from validation.datasets import load
 from validation.defaults import PAPER_CONFIGURATION
 

@@ -40,10 +40,10 @@ from reference.errors import InputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from reference.measurement import locate_shock
 from reference.swe1d import Boundary, Grid, Numerics, run
-from sph.atomic import atomic_savefig
-from sph.dambreak import TANK_LENGTH, DamBreak, run_dambreak
-from sph.physics import FLUID
-from sph.simulation import Callback, Scheme, Simulation, SimulationError
+from sph.engine.physics import FLUID
+from sph.engine.simulation import Callback, Scheme, Simulation, SimulationError
+from sph.io.atomic import atomic_savefig
+from sph.scenarios.dambreak import TANK_LENGTH, DamBreak, run_dambreak
 from validation import swe1d_suite
 from validation.sph_suite import front_error
 
@@ -53,7 +53,7 @@ COLOURS = {"stable": "tab:green", "noisy": "tab:orange", "blew up": "tab:red",
 
 # --- SPH ------------------------------------------------------------------------------------
 
-#: The default scheme of :class:`sph.dambreak.DamBreak`, the centre of the SPH map.
+#: The default scheme of :class:`sph.scenarios.dambreak.DamBreak`, the centre of the SPH map.
 SPH_DEFAULT: dict[str, float] = {"cfl": 0.2, "alpha": 0.01, "c0_factor": 10.0, "delta": 0.1,
                                  "mls_every": 0, "dx_over_a": 1 / 20}
 SPH_T_END = 1.0  # s: T = 4.4 for a = 1 m, past the impact on the far wall (T ~ 3.8)
@@ -69,7 +69,8 @@ SPH_NOISE_FACTOR = 3.0
 #: Mechanical energy (kinetic + potential + elastic) may not grow: the tank is closed and its
 #: walls still. A rise above its running minimum by more than this fraction of the potential
 #: energy the collapse can release (1.6 rho0 g a^3) in a run that finished is flagged. The
-#: health check has its own energy check (sph.simulation.ENERGY_GROWTH_TOLERANCE: 0.5 % of the
+#: health check has its own energy check (sph.engine.simulation.ENERGY_GROWTH_TOLERANCE: 0.5 % of
+# the
 #: energy above the lowest state, 1.19-1.22x this scale here, every 50 steps); this one, sampled
 #: every 0.05 s, checks that check. Measured (docs/validation.md): 0 for every finished run at
 #: CFL <= 0.4 (a/10, a/20, a/40); 6-20 % in the runs at CFL 0.5-0.6 (a/10) that finished before
@@ -84,15 +85,15 @@ SPH_PENETRATION_LIMIT = 0.25
 
 @dataclasses.dataclass(frozen=True)
 class StabilityDamBreak(DamBreak):
-    """:class:`sph.dambreak.DamBreak` with the speed of sound and the MLS filter settable.
+    """:class:`sph.scenarios.dambreak.DamBreak` with the speed of sound and the MLS filter settable.
 
     Attributes
     ----------
     c0_factor : float
         c0 over the Ritter front speed 2 sqrt(2 g a) (the dam break's max|v|); 10 in
-        :class:`~sph.dambreak.DamBreak`.
+        :class:`~sph.scenarios.dambreak.DamBreak`.
     mls_every : int
-        MLS density filter every this many steps; 0 = off (:class:`sph.simulation.Scheme`).
+        MLS density filter every this many steps; 0 = off (:class:`sph.engine.simulation.Scheme`).
     """
 
     c0_factor: float = 10.0
@@ -116,7 +117,7 @@ class StabilityDamBreak(DamBreak):
 def wendland_weights(r: np.ndarray, h: float) -> np.ndarray:
     """2D Wendland C2 kernel W(r, h) [1/m^2] for an array of distances r [m], shape (n,).
 
-    NumPy twin of :func:`sph.kernel.wendland_w` (the tests compare them).
+    NumPy twin of :func:`sph.engine.kernel.wendland_w` (the tests compare them).
     """
     q = np.asarray(r, dtype=float) / h
     t = np.clip(1.0 - 0.5 * q, 0.0, None)

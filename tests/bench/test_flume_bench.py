@@ -2,8 +2,9 @@
 
 Run with ``python -m pytest tests/bench --benchmark-enable``. Case: the smooth flume at
 F1 = 4, y1 = 0.1 m (``Flume(y1=0.1, v1=4 sqrt(g y1))``) at 10 and 20 particles per y1, with
-each closure of :mod:`sph.closures`, 100 steps after a short warm start, open boundaries
-included (a step as :func:`sph.flume.run_flume` takes it, without the probes); figure of merit
+each closure of :mod:`sph.engine.closures`, 100 steps after a short warm start, open boundaries
+included (a step as :func:`sph.scenarios.flume.run_flume` takes it, without the probes); figure of
+merit
 particle-steps per second of the active particles (the recycling pool's parked ones, which
 every loop skips, not counted), with all threads. Without ``--benchmark-enable`` each case runs
 once at 4 particles per y1 for 5 steps: the path is checked, not timed.
@@ -19,9 +20,9 @@ import numpy as np
 import pytest
 
 from reference.scene import SPH_VISCOSITIES
-from sph.flume import Flume
-from sph.physics import INACTIVE
-from sph.simulation import Simulation
+from sph.engine.physics import INACTIVE
+from sph.engine.simulation import Simulation
+from sph.scenarios.flume import Flume
 
 Y1 = 0.1
 V1 = 4.0 * math.sqrt(9.81 * Y1)

@@ -13,8 +13,8 @@ import statistics
 import numba
 import pytest
 
-from sph.dambreak import DamBreak
-from sph.simulation import Simulation
+from sph.engine.simulation import Simulation
+from sph.scenarios.dambreak import DamBreak
 
 
 def _sim(threads: int, per_a: int) -> Simulation:

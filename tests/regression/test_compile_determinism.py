@@ -4,10 +4,10 @@ Numba compiles each kernel in the first process that finds no cache (a fresh clo
 new Numba) and later processes load the cached machine code. Measured 2026-12-21 (dam break
 a = 0.2 m, dx = 0.02 m): two fresh compilations under different Python hash seeds give the
 same numbers to the last bit, and so do two runs from one cache, but a fresh compilation and
-a cached load of the pair loop (``sph.physics.interactions``, the only kernel whose cache
+a cached load of the pair loop (``sph.engine.physics.interactions``, the only kernel whose cache
 changed the result) differ in the last bit within 0.01 s of simulated time. Without LLVM's
 ``reassoc`` flag the two agree, but the dam break then runs x0.70 and the flume x0.77, so
-the flag stays (sph.kernel.FASTMATH) and the difference is documented (docs/sph.md,
+the flag stays (sph.engine.kernel.FASTMATH) and the difference is documented (docs/sph.md,
 "Reproducibility"); the last test below records it and fails once it disappears.
 """
 
@@ -33,7 +33,7 @@ pytestmark = [pytest.mark.slow,
 # a cached pair loop to the energy budget's digits by t = 0.01 s
 SCRIPT = """
 import json
-from sph.dambreak import DamBreak, run_dambreak
+from sph.scenarios.dambreak import DamBreak, run_dambreak
 out = {}
 for visc in ("artificial", "sps"):
     r = run_dambreak(DamBreak(a=0.2, dx=0.02, t_end=0.1, viscosity=visc), threads=2)

@@ -16,8 +16,8 @@ import pytest
 
 from reference.errors import InputError
 from reference.scene import load_case
-from sph.flume import Flume, flume_from_case, run_flume
-from sph.physics import BOUNDARY, FLUID
+from sph.engine.physics import BOUNDARY, FLUID
+from sph.scenarios.flume import Flume, flume_from_case, run_flume
 from validation.datasets import DATA_DIR
 
 Y1 = 0.1
@@ -123,7 +123,7 @@ def test_lengths_of_the_time_averaged_jump(smooth_run):
 def _bed_moment_depth(dx: float, h: float) -> float:
     """dx sum_k phi_k [m]: the bed's share of the kernel moment -sum_j V_j (x_i - x_j)^2
     F_ij of the fluid rows k on a flat lattice bed (three layers), summed over the rows."""
-    from sph.kernel import WENDLAND_C2, grad_factor
+    from sph.engine.kernel import WENDLAND_C2, grad_factor
 
     total = 0.0
     for k in range(3):  # rows beyond the second have no bed neighbour (2h = 2.6 dx)
@@ -174,8 +174,8 @@ def test_bed_particles_are_the_beds_not_the_gates(bed):
     (polyline_walls of setup.bed_points, as build lays them), none of the gate plate's."""
     from types import SimpleNamespace
 
-    from sph.flume import WALL_LAYERS, FlumeProbe
-    from sph.walls import polyline_walls
+    from sph.engine.walls import polyline_walls
+    from sph.scenarios.flume import WALL_LAYERS, FlumeProbe
 
     if bed is None:
         fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
@@ -197,8 +197,8 @@ def test_a_probe_from_an_older_checkpoint_still_measures():
     """A probe restored from a checkpoint written before the surface velocity, the bed force
     and M1 were measured (no such attributes, rows without those keys): the run goes on,
     the early rows read NaN, and the window's later samples give the new measures."""
-    from sph.flume import SAMPLE_EVERY_Y1, FlumeProbe, _advance_flume
-    from sph.simulation import Callback, Simulation
+    from sph.engine.simulation import Callback, Simulation
+    from sph.scenarios.flume import SAMPLE_EVERY_Y1, FlumeProbe, _advance_flume
 
     fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
     setup = fl.build()

@@ -16,10 +16,10 @@ import pytest
 
 from reference.errors import InputError
 from reference.scene import load_case
-from sph import flume as flume_module
-from sph.flume import Flume, FlumeProbe, flume_from_case, run_flume
-from sph.physics import BOUNDARY, FLUID, REPULSIVE
-from sph.simulation import Simulation
+from sph.engine.physics import BOUNDARY, FLUID, REPULSIVE
+from sph.engine.simulation import Simulation
+from sph.scenarios import flume as flume_module
+from sph.scenarios.flume import Flume, FlumeProbe, flume_from_case, run_flume
 from validation.datasets import DATA_DIR
 from validation.defaults import PAPER_CONFIGURATION
 

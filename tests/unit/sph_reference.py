@@ -1,4 +1,4 @@
-"""NumPy reference kernels shared by the SPH kernel tests (from the sph.kernel docstrings,
+"""NumPy reference kernels shared by the SPH kernel tests (from the sph.engine.kernel docstrings,
 written independently of the Numba code; checked by finite differences in
 test_sph_physics.py::test_reference_kernel_derivative)."""
 
@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from sph.kernel import WENDLAND_C2
+from sph.engine.kernel import WENDLAND_C2
 
 
 def ref_w(kind: int, r: np.ndarray, h: float) -> np.ndarray:
@@ -37,9 +37,9 @@ def ref_dwdr(kind: int, r: np.ndarray, h: float) -> np.ndarray:
 
 
 def ref_after_drift(ob, sim, dt: float) -> None:
-    """:meth:`sph.open_boundary.OpenBoundaries.after_drift` written with NumPy masks (the
+    """:meth:`sph.scenarios.open_boundary.OpenBoundaries.after_drift` written with NumPy masks (the
     module docstring's rules, one mask per rule), for the one-pass kernels' check."""
-    from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW
+    from sph.engine.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW
 
     def hydrostatic_density(depth: np.ndarray, rho0: float, c0: float, g: float) -> np.ndarray:
         # element by element with the scalar pow the kernels use: NumPy's array power takes

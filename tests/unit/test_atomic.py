@@ -1,4 +1,4 @@
-"""Atomic outputs (sph.atomic) and the results manifest (validation.manifest)."""
+"""Atomic outputs (sph.io.atomic) and the results manifest (validation.manifest)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 
 from reference.errors import SolverError
 from reference.scene import load_case
-from sph.atomic import (
+from sph.io.atomic import (
     atomic_open,
     atomic_path,
     atomic_savefig,
@@ -39,7 +39,7 @@ def _listing(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir())
 
 
-# --- sph.atomic ------------------------------------------------------------------------------
+# --- sph.io.atomic ------------------------------------------------------------------------------
 
 def test_write_text_and_bytes_replace_the_file(tmp_path):
     path = tmp_path / "summary.json"
@@ -165,7 +165,7 @@ def test_concurrent_reader_sees_old_or_new_never_part(tmp_path):
 def test_snapshot_writer_crash_leaves_the_series_readable(tmp_path, monkeypatch):
     import meshio
 
-    from sph.output import SnapshotWriter
+    from sph.io.output import SnapshotWriter
 
     n = 4
     p = SimpleNamespace(n=n, x=np.arange(n, dtype=float), y=np.zeros(n), u=np.ones(n),

@@ -318,8 +318,8 @@ def test_profile_rejects_bad_ranges() -> None:
 
 @pytest.mark.parametrize("name", sorted(CORRUGATED))
 def test_profiles_build_sph_walls(name: str) -> None:
-    # the consumer: sph.walls.polyline_walls rejects degenerate polylines
-    from sph.walls import polyline_walls
+    # the consumer: sph.engine.walls.polyline_walls rejects degenerate polylines
+    from sph.engine.walls import polyline_walls
 
     bed = CORRUGATED[name]
     dx = bed.amplitude / 4.0

@@ -1,4 +1,4 @@
-"""Checkpoints and resume (sph.checkpoint): a run stopped by a signal or killed with
+"""Checkpoints and resume (sph.io.checkpoint): a run stopped by a signal or killed with
 SIGKILL continues from its last checkpoint to the same result, bitwise, as an uninterrupted run
 with the same thread count (the step is deterministic: gather-only pair loops; docs/sph.md).
 Also: a checkpoint that cannot be trusted is refused with one line, and a failed run's last
@@ -22,11 +22,11 @@ import pytest
 from test_cli_run import _tiny_scene
 
 from reference.errors import InputError
-from sph import checkpoint as ckm
-from sph.checkpoint import Checkpointer, RunInterrupted, load_checkpoint
-from sph.dambreak import DamBreak, run_dambreak
-from sph.flume import Flume, run_flume
-from sph.simulation import Callback
+from sph.engine.simulation import Callback
+from sph.io import checkpoint as ckm
+from sph.io.checkpoint import Checkpointer, RunInterrupted, load_checkpoint
+from sph.scenarios.dambreak import DamBreak, run_dambreak
+from sph.scenarios.flume import Flume, run_flume
 from validation.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -67,7 +67,7 @@ def test_dambreak_bad_input(capsys, argv, needle):
 def test_dambreak_boundary_option_reaches_the_scene(monkeypatch, capsys):
     # --boundary selects the wall model of the scene (the repulsive run itself, settling and
     # all, is tested in tests/verification/test_sph_dambreak_repulsive.py); stubbed run
-    import sph.dambreak as db
+    import sph.scenarios.dambreak as db
 
     seen = []
 

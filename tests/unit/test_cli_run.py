@@ -93,7 +93,7 @@ def test_jump_sph_refuses_swe1d_options(capsys):
 
 
 def test_run_sph_stops_at_a_fixed_time_or_says_why_it_stopped(capsys, tmp_path):
-    from sph.stopping import FIXED, NOT_SETTLED
+    from sph.measurement.stopping import FIXED, NOT_SETTLED
 
     scene = str(_tiny_scene(tmp_path))
     res = _json(capsys, ["run", scene, "--stop", "fixed", "--t-end", "0.1", "--json"])

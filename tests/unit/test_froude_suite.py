@@ -181,8 +181,8 @@ def test_report_runs_both_suites_from_the_plan(monkeypatch):
     ("health", "density of particle 7 is 30 % off"),
     ("measure", "drowned at the gate")])
 def test_a_failed_run_is_a_failed_point(monkeypatch, exc, words):
-    import sph.flume
-    from sph.simulation import SimulationError
+    import sph.scenarios.flume
+    from sph.engine.simulation import SimulationError
 
     def boom(*a, **k):
         if exc == "health":
@@ -190,7 +190,7 @@ def test_a_failed_run_is_a_failed_point(monkeypatch, exc, words):
         # measured at F1 = 8, 5 per y1, 3 s: summarise's Belanger of a subcritical inflow
         raise InputError("no jump: inflow is subcritical (F1 = 0.79495 <= 1)")
 
-    monkeypatch.setattr(sph.flume, "run_flume", boom)
+    monkeypatch.setattr(sph.scenarios.flume, "run_flume", boom)
     res = fs.run_sph_point(8.0, 5.0, 3.0, 1.0)
     assert words in res["error"] and res["wall_time_s"] >= 0.0 and "summary" not in res
     row = fs.froude_row(8.0, res, None)

@@ -72,7 +72,8 @@ def _no_computation(request: pytest.FixtureRequest) -> Iterator[None]:
     with pytest.MonkeyPatch.context() as mp:
         for target in ("validation.run_scene.run_case", "validation.compare.compare_case",
                        "validation.sweep.run_sweep", "validation.report.write_report",
-                       "sph.dambreak.run_dambreak", "reference.swe1d.jump.solve_jump_swe1d"):
+                       "sph.scenarios.dambreak.run_dambreak",
+                       "reference.swe1d.jump.solve_jump_swe1d"):
             mp.setattr(target, _refuse)
         # the manifest reads 8 packages' metadata per call (26 ms, 3/4 of a refused command):
         # read once here, the manifest is not what these tests check

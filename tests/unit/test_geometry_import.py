@@ -271,7 +271,7 @@ def test_profile_bed_moves_with_replace_as_flume_from_case_does() -> None:
 
 
 def test_flume_from_case_shifts_a_profile_bed_to_the_gate() -> None:
-    from sph.flume import flume_from_case
+    from sph.scenarios.flume import flume_from_case
 
     d = load_case(SCENES / "end_sill_f4.toml").to_dict()
     d["gate"]["position"] = 0.5
@@ -381,12 +381,12 @@ def test_scene_file_relative_to_the_scene(tmp_path) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# the walls along a profile (sph.walls.polyline_walls) and the flume
+# the walls along a profile (sph.engine.walls.polyline_walls) and the flume
 # --------------------------------------------------------------------------------------------
 
 
 def test_polyline_walls_along_the_sill_are_uniform_with_normals_into_the_water() -> None:
-    from sph.walls import distance_to_polyline, polyline_walls
+    from sph.engine.walls import distance_to_polyline, polyline_walls
 
     dx = 0.01
     bed = ProfileBed(points=SILL, start=0.5)
@@ -397,7 +397,7 @@ def test_polyline_walls_along_the_sill_are_uniform_with_normals_into_the_water()
     layer = np.round(d / dx - 0.5)
     assert np.allclose(d, (layer + 0.5) * dx, rtol=0.0, atol=1e-9)
     # the first layer in order along the face: spacing <= dx (each piece sampled at L/n,
-    # n = ceil(L / dx)) and >= dx / 2 (the de-duplication radius of sph.walls)
+    # n = ceil(L / dx)) and >= dx / 2 (the de-duplication radius of sph.engine.walls)
     first = np.flatnonzero(layer == 0)
     gaps = np.hypot(np.diff(walls.x[first]), np.diff(walls.y[first]))
     assert gaps.max() <= dx * (1 + 1e-9) and gaps.min() >= 0.5 * dx * (1 - 1e-9)
@@ -434,8 +434,8 @@ def test_polyline_walls_along_the_sill_are_uniform_with_normals_into_the_water()
 
 
 def test_end_sill_flume_builds_and_runs() -> None:
-    from sph.flume import flume_from_case, run_flume
-    from sph.physics import BOUNDARY, FLUID
+    from sph.engine.physics import BOUNDARY, FLUID
+    from sph.scenarios.flume import flume_from_case, run_flume
 
     d = load_case(SCENES / "end_sill_f4.toml").to_dict()
     d["numerics"]["sph"] = {"particles_per_y1": 4.0}  # dx = 0.025 m: the sill is 2 dx high

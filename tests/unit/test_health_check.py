@@ -13,13 +13,13 @@ from reference.errors import SolverError
 from reference.swe1d import Boundary, Grid, Numerics, State, run, still_water
 from reference.swe1d import kernels as k
 from reference.swe1d.solver import _failure
-from sph import simulation as sm
-from sph.dambreak import DamBreak, run_dambreak
-from sph.particles import Particles, box_walls, fluid_block
-from sph.physics import FLUID, GAMMA
-from sph.poiseuille import Poiseuille
-from sph.simulation import Callback, Domain, Scheme, Simulation, SimulationError
-from sph.tank import HydrostaticTank
+from sph.engine import simulation as sm
+from sph.engine.particles import Particles, box_walls, fluid_block
+from sph.engine.physics import FLUID, GAMMA
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation, SimulationError
+from sph.scenarios.dambreak import DamBreak, run_dambreak
+from sph.scenarios.poiseuille import Poiseuille
+from sph.scenarios.tank import HydrostaticTank
 
 G = 9.81
 

@@ -1,4 +1,5 @@
-"""Checks of the jump diagnostics (:mod:`sph.jump_diagnostics`) on synthetic particle sets.
+"""Checks of the jump diagnostics (:mod:`sph.measurement.jump_diagnostics`) on synthetic particle
+sets.
 
 Particle sets. Lattices of spacing DX with particles at ``((i + 1/2) DX, (k + 1/2) DX)``, kept
 where the centre lies above the bed and below a known surface ``eta(x)`` (step, linear ramp,
@@ -29,9 +30,9 @@ from sph_reference import ref_dwdr, ref_w
 from reference import measurement as jm
 from reference.errors import InputError
 from reference.hydraulics import belanger
-from sph import jump_diagnostics as jd
-from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
-from sph.physics import BOUNDARY, FLUID
+from sph.engine.kernel import CUBIC_SPLINE, WENDLAND_C2
+from sph.engine.physics import BOUNDARY, FLUID
+from sph.measurement import jump_diagnostics as jd
 
 DX = 0.01  # lattice spacing [m]
 H = 1.3 * DX  # smoothing length [m]
@@ -628,7 +629,7 @@ def test_vorticity_nonlinear_field_converges() -> None:
 _JIT_SCRIPT = """
 import json
 import numpy as np
-from sph import jump_diagnostics as jd
+from sph.measurement import jump_diagnostics as jd
 
 
 def run():
@@ -1128,7 +1129,7 @@ def _particle_set(n: int, x0: float, x1: float, y0: float, y1: float,
 
 def ref_wall_force(f: dict, w: dict, kernel: int, c0: float, alpha: float, nu: np.ndarray,
                    wv: float) -> tuple[np.ndarray, float]:
-    """Brute force over all (fluid, wall) pairs, in the notation of sph.physics' docstring:
+    """Brute force over all (fluid, wall) pairs, in the notation of sph.engine.physics' docstring:
     a_i = -sum_j m (p_i/rho_i^2 + p_j/rho_j^2 + w Pi_ij) grad_i W_ij + w laminar, with
     Pi_ij = -alpha c0 mu_ij / rhobar_ij for mu_ij < 0; force = m a_i. Returns the force
     (F_x, F_y) [N/m] and the sum of the magnitudes of its pair terms (a round-off scale)."""
@@ -1239,8 +1240,8 @@ def test_wall_force_is_the_solvers_force_on_the_water() -> None:
     laminar viscosity with a wall factor, Wendland C2). 1e-9 of it: far above the round-off
     of the cancelling pair terms (~1e-16 of ~1e5 N/m of their magnitudes) and far below a
     missing or mis-scaled term (O(1))."""
-    from sph.particles import Particles
-    from sph.simulation import Domain, Scheme, Simulation
+    from sph.engine.particles import Particles
+    from sph.engine.simulation import Domain, Scheme, Simulation
 
     rng = np.random.default_rng(11)
     fxy = np.meshgrid((np.arange(20) + 0.5) * DX, (np.arange(8) + 0.5) * DX)

@@ -1,4 +1,5 @@
-"""The reservoir release (sph.reservoir): geometry, input errors, measuring rules, a short run."""
+"""The reservoir release (sph.scenarios.reservoir): geometry, input errors, measuring rules, a
+short run."""
 
 from __future__ import annotations
 
@@ -12,9 +13,9 @@ from reference.errors import InputError
 from reference.hydraulics import belanger, critical_depth
 from reference.measurement import first_rise
 from reference.scene import case_from_dict, load_case
-from sph.particles import Particles
-from sph.physics import BOUNDARY, FLUID, INACTIVE
-from sph.reservoir import (
+from sph.engine.particles import Particles
+from sph.engine.physics import BOUNDARY, FLUID, INACTIVE
+from sph.scenarios.reservoir import (
     WALL_LAYERS,
     ReservoirRelease,
     WeirOutlet,
@@ -321,9 +322,9 @@ def test_compare_table1_errors():
 
 
 def test_the_scenes_closure_and_mls_filter_reach_the_scheme() -> None:
-    """[numerics.sph] viscosity becomes the viscous terms of sph.closures (as in the flume)
+    """[numerics.sph] viscosity becomes the viscous terms of sph.engine.closures (as in the flume)
     and mls_every the scheme's filter interval: none is dropped on the way."""
-    from sph.closures import closure_named
+    from sph.engine.closures import closure_named
 
     d = load_case(DATA_DIR / "scenes" / "lopez2010.toml").to_dict()
     for visc in ("sps", "artificial"):

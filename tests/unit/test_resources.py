@@ -1,4 +1,5 @@
-"""Resource limits (:mod:`sph.resources`): a run too large for the machine is refused up front.
+"""Resource limits (:mod:`sph.engine.resources`): a run too large for the machine is refused up
+front.
 
 The estimates are checked against the particles the builders make for every shipped scene
 and for the dam break; the refusal is checked for a tiny spacing (on the real machine and
@@ -16,11 +17,11 @@ import pytest
 
 from reference.errors import InputError
 from reference.scene import case_from_dict, load_case
-from sph import resources
-from sph.dambreak import DamBreak
-from sph.flume import Flume, flume_from_case
-from sph.reservoir import reservoir_from_case
-from sph.resources import BYTES_PER_PARTICLE, ENV_LIMIT, GIB, check_memory, memory_limit
+from sph.engine import resources
+from sph.engine.resources import BYTES_PER_PARTICLE, ENV_LIMIT, GIB, check_memory, memory_limit
+from sph.scenarios.dambreak import DamBreak
+from sph.scenarios.flume import Flume, flume_from_case
+from sph.scenarios.reservoir import reservoir_from_case
 from validation.cli import EXIT_ERROR, main
 
 SCENES = Path(__file__).resolve().parents[2] / "data" / "scenes"
@@ -108,7 +109,7 @@ def test_nothing_is_built_before_the_refusal(monkeypatch: pytest.MonkeyPatch) ->
         raise AssertionError("the flume was built before the resource check")
 
     monkeypatch.setattr(Flume, "initial_surface", built)
-    monkeypatch.setattr("sph.flume.polyline_walls", built)
+    monkeypatch.setattr("sph.scenarios.flume.polyline_walls", built)
     fl = Flume(y1=0.1, v1=4.0, dx=1e-6)
     with pytest.raises(InputError, match=r"SPH flume: about"):
         fl.build()
@@ -137,7 +138,7 @@ def test_the_command_line_refuses_with_one_line_and_no_output(
     def ran(*args, **kwargs):
         raise AssertionError("a simulation started")
 
-    monkeypatch.setattr("sph.simulation.Simulation.run", ran)
+    monkeypatch.setattr("sph.engine.simulation.Simulation.run", ran)
     monkeypatch.setenv(ENV_LIMIT, "1M")
     out = tmp_path / "out"
     full = [*argv, "--out", str(out)] if argv[0] != "jump" else argv

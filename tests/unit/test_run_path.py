@@ -12,7 +12,7 @@ import pytest
 import validation.run_scene as rs
 from reference.errors import InputError, SolverError
 from reference.scene import load_case
-from sph.simulation import SimulationError
+from sph.engine.simulation import SimulationError
 from validation import corrugated_suite, froude_suite, report
 
 SCENES = Path(__file__).resolve().parents[2] / "data" / "scenes"
@@ -40,7 +40,7 @@ def test_a_stopped_run_is_a_solver_error(monkeypatch):
     def blow_up(*a: Any, **k: Any) -> None:
         raise SimulationError("sph: NaN/inf in particle 7 (test)")
 
-    monkeypatch.setattr("sph.flume.run_flume", blow_up)
+    monkeypatch.setattr("sph.scenarios.flume.run_flume", blow_up)
     case = rs.with_sph_numerics(load_case(SCENES / "smooth_f4.toml"), particles_per_y1=3,
                                 t_end=0.1, average=0.05, stop="fixed")
     with pytest.raises(SolverError, match="NaN/inf in particle 7"):

@@ -1,4 +1,4 @@
-"""The viscous closures (sph.closures): names to terms, and the mixing-length field's kernels
+"""The viscous closures (sph.engine.closures): names to terms, and the mixing-length field's kernels
 against brute-force NumPy versions."""
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ import pytest
 from scipy.interpolate import RegularGridInterpolator
 
 from reference.errors import InputError
-from sph import closures as cl
-from sph import physics as ph
-from sph.flume import Flume, run_flume
-from sph.simulation import Simulation
-from sph.walls import distance_to_polyline
+from sph.engine import closures as cl
+from sph.engine import physics as ph
+from sph.engine.simulation import Simulation
+from sph.engine.walls import distance_to_polyline
+from sph.scenarios.flume import Flume, run_flume
 
 
 def test_closure_names_give_their_terms() -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sph.integrator import kick, kick_drift, predict, rate_maxima
-from sph.neighbours import permute
-from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
+from sph.engine.integrator import kick, kick_drift, predict, rate_maxima
+from sph.engine.neighbours import permute
+from sph.engine.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW
 
 
 def _state(n: int = 500, seed: int = 4):

@@ -1,4 +1,4 @@
-"""Tests of the 2D SPH smoothing kernels in :mod:`sph.kernel`.
+"""Tests of the 2D SPH smoothing kernels in :mod:`sph.engine.kernel`.
 
 Tolerances are stated next to each check. The kernels are piecewise polynomials compiled with
 LLVM fast-math (reassociation, FMA contraction, reciprocal division), so two algebraically equal
@@ -20,7 +20,7 @@ from scipy.integrate import quad
 from scipy.special import j0
 
 from reference.errors import InputError
-from sph import kernel as k
+from sph.engine import kernel as k
 
 ROOT = Path(__file__).resolve().parents[2]
 KINDS = [k.WENDLAND_C2, k.CUBIC_SPLINE]
@@ -333,7 +333,7 @@ def test_errors_are_value_errors() -> None:
 _RUN_SCRIPT = textwrap.dedent('''
     import json
     import numpy as np
-    from sph import kernel as k
+    from sph.engine import kernel as k
 
     def cases():
         out = {"jit": hasattr(k.wendland_w, "py_func")}

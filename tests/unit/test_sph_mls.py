@@ -1,8 +1,8 @@
-"""Checks of the MLS density filter and its Shepard fallback (:mod:`sph.mls`).
+"""Checks of the MLS density filter and its Shepard fallback (:mod:`sph.engine.mls`).
 
 References. :func:`ref_filter` recomputes eqs. 13-18 of the source paper by brute force: O(n^2)
 NumPy pair matrices, the moment matrix ``A`` in physical offsets (not scaled by h) and
-``np.linalg.solve`` per particle, with the kernels written out from the :mod:`sph.kernel`
+``np.linalg.solve`` per particle, with the kernels written out from the :mod:`sph.engine.kernel`
 docstring. The compiled filter gathers over the 3x3 cell stencil, with offsets in units of h
 and Cramer's rule. Exactness properties (linear fields, uniform density) are checked against
 the analytic field itself.
@@ -25,10 +25,10 @@ import numpy as np
 import pytest
 from sph_reference import ref_w
 
-from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
-from sph.mls import DET_TOL, mls_filter, shepard_filter
-from sph.neighbours import CellGrid, NeighbourSearch
-from sph.physics import BOUNDARY, FLUID, INACTIVE, REPULSIVE
+from sph.engine.kernel import CUBIC_SPLINE, WENDLAND_C2
+from sph.engine.mls import DET_TOL, mls_filter, shepard_filter
+from sph.engine.neighbours import CellGrid, NeighbourSearch
+from sph.engine.physics import BOUNDARY, FLUID, INACTIVE, REPULSIVE
 
 ROOT = Path(__file__).resolve().parents[2]
 RTOL = 1.0e-10  # relative to rho; see the module docstring
@@ -345,9 +345,9 @@ def test_three_particles_use_mls(name: str, squash: float) -> None:
 _RUN_SCRIPT = r"""
 import json
 import numpy as np
-from sph import mls
-from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import mls
+from sph.engine.kernel import CUBIC_SPLINE, WENDLAND_C2
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 
 def cases():

@@ -1,14 +1,16 @@
-"""Brute-force NumPy checks of the cell-linked-list neighbour search :mod:`sph.neighbours`.
+"""Brute-force NumPy checks of the cell-linked-list neighbour search :mod:`sph.engine.neighbours`.
 
 References. Neighbour counts come from an O(n^2) NumPy distance matrix (n <= 2000) that
 evaluates ``dx*dx + dy*dy < radius*radius`` with ``dx = x_i - x_j``: the same IEEE operations, in
-the same order, as :func:`sph.neighbours.neighbour_counts` (compiled without fast-math), so the
+the same order, as :func:`sph.engine.neighbours.neighbour_counts` (compiled without fast-math), so
+the
 counts must agree *exactly*, pairs at exactly the radius included (both sides exclude them).
 Cells come from ``floor((x - xmin) / cell)`` clipped to the grid, the formula the docstrings
 define, so they too must agree exactly; the geometric containment check allows a few ulp of the
 grid extent for the rounding of that formula (see :func:`test_bin_particles_invariants`).
 
-Round-off caveat (module docstring of :mod:`sph.neighbours`): with ``radius == k cell`` a pair
+Round-off caveat (module docstring of :mod:`sph.engine.neighbours`): with ``radius == k cell`` a
+pair
 closer than the radius by ~1e-15 relative can be binned two cells apart. The random-input
 property test therefore keeps ``radius`` away from whole multiples of ``cell`` by 1e-9;
 ``radius == cell`` is tested on lattices, where exact-radius pairs are the point of the test.
@@ -25,8 +27,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from reference.errors import InputError
-from sph import neighbours as nb
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import neighbours as nb
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 ROOT = Path(__file__).resolve().parents[2]
 EPS = float(np.finfo(np.float64).eps)
@@ -392,7 +394,7 @@ def test_bad_arrays() -> None:
 _RUN_SCRIPT = """
 import json
 import numpy as np
-from sph import neighbours as nb
+from sph.engine import neighbours as nb
 
 
 def cases():

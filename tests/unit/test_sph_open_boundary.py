@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from sph.flume import Flume, FlumeProbe
-from sph.open_boundary import OUTLET_WINDOW, OpenBoundaries, TailwaterController
-from sph.physics import FLUID, INACTIVE, INFLOW, OUTFLOW
-from sph.simulation import Simulation
+from sph.engine.physics import FLUID, INACTIVE, INFLOW, OUTFLOW
+from sph.engine.simulation import Simulation
+from sph.scenarios.flume import Flume, FlumeProbe
+from sph.scenarios.open_boundary import OUTLET_WINDOW, OpenBoundaries, TailwaterController
 
 Y1 = 0.1
 V1 = 4.0 * math.sqrt(9.81 * Y1)
@@ -78,7 +78,7 @@ def test_pool_exhaustion_is_a_clear_error():
     setup.particles.kind[pool[: pool.size - 2]] = FLUID  # leave 2 (< rows) in the pool
     setup.particles.x[pool[: pool.size - 2]] = 0.5 * fl.x_out
     setup.particles.y[pool[: pool.size - 2]] = 2.0 * fl.tailwater_depth
-    from sph.simulation import SimulationError
+    from sph.engine.simulation import SimulationError
 
     sim = Simulation(setup.particles, setup.scheme, setup.domain, threads=1,
                      boundaries=[setup.open_boundaries])
@@ -142,7 +142,7 @@ def test_controller_clips_without_windup():
 def test_summarise_drowned_jump_has_no_belanger_reference() -> None:
     """A y1 section read inside a drowned jump (subcritical: the F1 = 8 flume at 5 per y1
     ended so) gives a warning and no Belanger figures, not an exception after the run."""
-    from sph.flume import summarise
+    from sph.scenarios.flume import summarise
 
     fl = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
     t = np.linspace(0.0, 2.0, 41)
@@ -238,7 +238,7 @@ def test_corrugated_flume_reach_is_half_the_smooth_jump_length():
     """A corrugated bed's outlet sits CORRUGATED_REACH L_j + y2 past the toe, a smooth (or
     profiled) bed's L_j + y2 past it, and an explicit reach_down wins over both."""
     from reference.bed import Bed
-    from sph.flume import CORRUGATED_REACH
+    from sph.scenarios.flume import CORRUGATED_REACH
 
     smooth = Flume(y1=Y1, v1=V1, dx=Y1 / 4)
     bed = Bed(shape="triangular", wavelength=0.072, amplitude=0.036, start=0.5, end=5.0)
@@ -284,8 +284,8 @@ def test_one_pass_kernels_match_the_numpy_masks():
 def test_outlet_window_kernel_matches_numpy() -> None:
     """The outlet's one-pass kernel (column tops, sums of V u and V (u^2 + p/rho)) against
     NumPy's masks, ufunc.at and sums over the same particles, with empty columns."""
-    from sph.open_boundary import outlet_window
-    from sph.physics import equation_of_state
+    from sph.engine.physics import equation_of_state
+    from sph.scenarios.open_boundary import outlet_window
 
     rng = np.random.default_rng(11)
     dx, x0, n = 0.02, 3.0, 200

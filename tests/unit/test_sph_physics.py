@@ -1,9 +1,12 @@
-"""Brute-force NumPy checks of the WCSPH loop kernels in :mod:`sph.physics`.
+"""Brute-force NumPy checks of the WCSPH loop kernels in :mod:`sph.engine.physics`.
 
-References. Every rate is recomputed from the formulas of the :mod:`sph.physics` docstring with
+References. Every rate is recomputed from the formulas of the :mod:`sph.engine.physics` docstring
+with
 O(n^2) NumPy pair matrices (``r_ij = x_i - x_j``, ``grad_i W_ij = r_ij (dW/dr)/r``), with the
-kernels written out from the :mod:`sph.kernel` docstring (not by calling them), on small random
-particle sets sorted by :meth:`sph.neighbours.NeighbourSearch.sort`. The compiled loop gathers
+kernels written out from the :mod:`sph.engine.kernel` docstring (not by calling them), on small
+random
+particle sets sorted by :meth:`sph.engine.neighbours.NeighbourSearch.sort`. The compiled loop
+gathers
 the same pair terms over the 3x3 cell stencil.
 
 Tolerances. The reference and the loop evaluate the same formulas, but in a different order
@@ -29,9 +32,9 @@ import numpy as np
 import pytest
 from sph_reference import ref_dwdr, ref_w
 
-from sph import physics as ph
-from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import physics as ph
+from sph.engine.kernel import CUBIC_SPLINE, WENDLAND_C2
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 ROOT = Path(__file__).resolve().parents[2]
 EPS = float(np.finfo(np.float64).eps)
@@ -71,7 +74,7 @@ def ref_interactions(x, y, u, v, rho, kind, *, kernel: int, delta: float, alpha:
                      wall_visc: float = 1.0, wall_delta: float = 1.0,
                      hydro: tuple[float, float] = (0.0, 0.0),
                      nu_p: np.ndarray | None = None) -> tuple[dict, dict]:
-    """All outputs of :func:`sph.physics.interactions` from pair matrices (`nu_p`: the
+    """All outputs of :func:`sph.engine.physics.interactions` from pair matrices (`nu_p`: the
     per-particle viscosity, nu_ij = (nu_i + nu_j) / 2, nu_i across a wall).
 
     Pairs of two BOUNDARY particles are left out, as in the loop (and DualSPHysics): between
@@ -352,7 +355,8 @@ def test_wall_viscosity_factor_matches_reference(wall_visc: float, nu0: float) -
 @pytest.mark.parametrize("name", sorted(KINDS))
 @pytest.mark.parametrize("wall_visc", [0.0, 0.3])
 def test_per_particle_viscosity_matches_reference(name: str, wall_visc: float) -> None:
-    """A per-particle viscosity (the mixing-length closure's, sph.closures) enters the laminar
+    """A per-particle viscosity (the mixing-length closure's, sph.engine.closures) enters the
+    laminar
     term as nu_ij = (nu_i + nu_j) / 2, and nu_i (times wall_visc) across a wall, on both
     kernels' paths, against the pair-matrix reference; a uniform nu_p is the scheme's nu0."""
     x0, y0, u0, v0, rho0, kind0 = random_set(120, 13)
@@ -376,7 +380,7 @@ def test_per_particle_viscosity_matches_reference(name: str, wall_visc: float) -
     same = run_interactions(ns, x, y, u, v, rho, kind, kernel=kernel, delta=0.1, alpha=0.0,
                             wall_visc=wall_visc, nu0=2e-2)
     # the two are separate compilations of the pair loop: under "reassoc" a compiled and a
-    # cached one round differently in the last bit (sph.kernel; findings
+    # cached one round differently in the last bit (sph.engine.kernel; findings
     # 2026-12-21-sph-compile-reproducibility), so equal to a few ulp, not bitwise
     for k in OUTPUTS:
         np.testing.assert_allclose(uniform[k], same[k], rtol=1e-13,
@@ -677,9 +681,9 @@ def test_receding_pair_has_no_viscosity(kernel: int) -> None:
 _RUN_SCRIPT = """
 import json
 import numpy as np
-from sph import physics
-from sph.particles import Particles, box_walls, fluid_block
-from sph.simulation import Domain, Scheme, Simulation
+from sph.engine import physics
+from sph.engine.particles import Particles, box_walls, fluid_block
+from sph.engine.simulation import Domain, Scheme, Simulation
 
 
 def tank():

@@ -1,9 +1,11 @@
-"""Checks of the repulsive-force wall particles :mod:`sph.repulsive` (Monaghan & Kos 1999).
+"""Checks of the repulsive-force wall particles :mod:`sph.engine.repulsive` (Monaghan & Kos 1999).
 
 Reference. The force f_a = sum_k n_k R(y_ak) P(x_ak) is recomputed with O(n^2) NumPy pair
-matrices from the formulas of the :mod:`sph.repulsive` docstring (R, P, A, the Q_MIN floor, the
+matrices from the formulas of the :mod:`sph.engine.repulsive` docstring (R, P, A, the Q_MIN floor,
+the
 2h cut), on small random sets; the loop runs on the arrays sorted by
-:meth:`sph.neighbours.NeighbourSearch.sort` (kind and normals permuted by the same call) and is
+:meth:`sph.engine.neighbours.NeighbourSearch.sort` (kind and normals permuted by the same call) and
+is
 compared with the reference permuted by the returned permutation.
 
 Tolerances. Reference and loop evaluate each pair term with the same operations in the same
@@ -22,9 +24,9 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from sph import physics as ph
-from sph import repulsive as rp
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import physics as ph
+from sph.engine import repulsive as rp
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 RTOL = 1.0e-12  # of the summed term magnitudes; see the module docstring
 DX = 0.02
@@ -284,7 +286,7 @@ def test_wall_line_geometry(seg, db: float) -> None:
 
 def test_wall_line_conventions_and_errors() -> None:
     """A bottom drawn left to right pushes up; an exact multiple of db gets no extra particle;
-    bad input raises InputError; REPULSIVE is the kind sph.physics skips."""
+    bad input raises InputError; REPULSIVE is the kind sph.engine.physics skips."""
     xs, ys, nx, ny = rp.wall_line(0.0, 0.0, 1.0, 0.0, 0.1)
     assert xs.size == 11 and np.all(nx == 0.0) and np.all(ny == 1.0)
     assert rp.wall_line(0.0, 0.0, 0.3, 0.0, 0.1)[0].size == 4  # 0.3/0.1 = 2.9999999999999996
@@ -367,9 +369,9 @@ _JIT_SCRIPT = r"""
 import json
 import numba
 import numpy as np
-from sph import physics as ph
-from sph import repulsive as rp
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import physics as ph
+from sph.engine import repulsive as rp
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 def case():
     rng = np.random.default_rng(11)

@@ -1,4 +1,4 @@
-"""Damped settling (:mod:`sph.settle`): the drag, the copy, the start at rest."""
+"""Damped settling (:mod:`sph.engine.settle`): the drag, the copy, the start at rest."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from sph.physics import FLUID
-from sph.settle import settle
-from sph.simulation import Simulation
-from sph.tank import HydrostaticTank
+from sph.engine.physics import FLUID
+from sph.engine.settle import settle
+from sph.engine.simulation import Simulation
+from sph.scenarios.tank import HydrostaticTank
 
 
 def _tank():
@@ -59,8 +59,8 @@ def test_standoff_falls_with_depth() -> None:
     """Still water stands off a repulsive line by more than the lattice's dx/2 and less than
     the force's reach 2h, the more the shallower (the bed pressure over A sets it).
     Measured: 2.22 and 1.48 dx under 4 and 16 rows."""
-    from sph.settle import standoff
-    from sph.simulation import Scheme
+    from sph.engine.settle import standoff
+    from sph.engine.simulation import Scheme
 
     s = Scheme(dx=0.05, c0=40.0, alpha=0.1, gravity=(0.0, -9.81))
     shallow, deep = standoff(0.2, s, threads=1), standoff(0.8, s, threads=1)
@@ -75,8 +75,8 @@ def test_the_coarse_strip_stands_in_for_deep_water(monkeypatch) -> None:
     stand-off of the full strip in units of dx within 5 % (the flume's scheme: 1.75 and
     1.69 dx under 26 and 52 rows, 3 %). Measured here: under 24 rows 1.201 dx on the coarse
     strip against 1.199 dx on the full one."""
-    import sph.settle as st
-    from sph.simulation import Scheme
+    import sph.engine.settle as st
+    from sph.engine.simulation import Scheme
 
     s = Scheme(dx=0.05, c0=40.0, alpha=0.1, gravity=(0.0, -9.81))
     coarse = st.standoff(1.2, s, threads=1)  # 24 rows: on a strip of 16

@@ -1,10 +1,10 @@
-"""Checks of the SPS turbulence closure :mod:`sph.sps` (Dalrymple & Rogers 2006).
+"""Checks of the SPS turbulence closure :mod:`sph.engine.sps` (Dalrymple & Rogers 2006).
 
 References. The velocity gradient, strain rate, eddy viscosity, SPS stress and momentum source
-are recomputed from the formulas of the :mod:`sph.sps` docstring with O(n^2) NumPy pair
+are recomputed from the formulas of the :mod:`sph.engine.sps` docstring with O(n^2) NumPy pair
 matrices (``grad_i W_ij = r_ij (dW/dr)/r``, kernel derivatives written out by hand from the
-:mod:`sph.kernel` docstring), on small random sets sorted by
-:meth:`sph.neighbours.NeighbourSearch.sort`.
+:mod:`sph.engine.kernel` docstring), on small random sets sorted by
+:meth:`sph.engine.neighbours.NeighbourSearch.sort`.
 
 Tolerances. Reference and loop evaluate the same formulas in a different summation order
 (NumPy pairwise sums vs. a running sum over the cell stencil) with rearranged factors
@@ -26,10 +26,10 @@ import numpy as np
 import pytest
 from sph_reference import ref_dwdr
 
-from sph import physics as ph
-from sph import sps
-from sph.kernel import CUBIC_SPLINE, WENDLAND_C2
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import physics as ph
+from sph.engine import sps
+from sph.engine.kernel import CUBIC_SPLINE, WENDLAND_C2
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 ROOT = Path(__file__).resolve().parents[2]
 RTOL = 1.0e-10  # of the summed term magnitudes; see the module docstring
@@ -371,10 +371,10 @@ _JIT_SCRIPT = r"""
 import json
 import numba
 import numpy as np
-from sph import physics as ph
-from sph import sps
-from sph.kernel import WENDLAND_C2
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import physics as ph
+from sph.engine import sps
+from sph.engine.kernel import WENDLAND_C2
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 
 def case():
     rng = np.random.default_rng(3)
@@ -425,8 +425,8 @@ def test_a_run_without_the_gradient_buffer_allocates_it() -> None:
     ``vgrad`` in its state: it falls back to the empty class default, and the first force
     evaluation allocates it; the run is then the same as one whose buffer was allocated (and
     left in its state) before it started."""
-    from sph.dambreak import DamBreak
-    from sph.simulation import Simulation
+    from sph.engine.simulation import Simulation
+    from sph.scenarios.dambreak import DamBreak
 
     runs = []
     for drop in (False, True):

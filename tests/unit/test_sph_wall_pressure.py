@@ -6,10 +6,10 @@ import numba
 import numpy as np
 import pytest
 
-from sph.kernel import WENDLAND_C2
-from sph.neighbours import CellGrid, NeighbourSearch
-from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW
-from sph.wall_pressure import extrapolate_wall_pressure
+from sph.engine.kernel import WENDLAND_C2
+from sph.engine.neighbours import CellGrid, NeighbourSearch
+from sph.engine.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW
+from sph.engine.wall_pressure import extrapolate_wall_pressure
 from tests.unit.sph_reference import ref_w
 
 H = 0.026
@@ -105,8 +105,8 @@ def test_lonely_wall_particle_gets_zero_pressure():
 _SCRIPT = """
 import json
 import numpy as np
-from sph import wall_pressure as wp
-from sph.neighbours import CellGrid, NeighbourSearch
+from sph.engine import wall_pressure as wp
+from sph.engine.neighbours import CellGrid, NeighbourSearch
 rng = np.random.default_rng(1)
 n = 80
 x = rng.uniform(0, 0.15, n); y = rng.uniform(-0.03, 0.1, n)

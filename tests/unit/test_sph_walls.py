@@ -1,4 +1,4 @@
-"""Dynamic boundary particles along polylines (sph.walls)."""
+"""Dynamic boundary particles along polylines (sph.engine.walls)."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from sph.particles import Particles, fluid_block, hydrostatic_density
-from sph.physics import BOUNDARY, FLUID
-from sph.simulation import Domain, Scheme, Simulation
-from sph.walls import distance_to_polyline, polyline_walls
+from sph.engine.particles import Particles, fluid_block, hydrostatic_density
+from sph.engine.physics import BOUNDARY, FLUID
+from sph.engine.simulation import Domain, Scheme, Simulation
+from sph.engine.walls import distance_to_polyline, polyline_walls
 
 DX = 0.05
 RHO0 = 1000.0
@@ -157,7 +157,7 @@ def _fluid_above_bed(points: np.ndarray, width: float, depth: float, dx: float,
 
 def test_still_water_over_triangular_bump():
     depth, width = 0.5, 1.0
-    c0 = 10.0 * math.sqrt(2.0 * G * depth)  # as sph.tank.HydrostaticTank
+    c0 = 10.0 * math.sqrt(2.0 * G * depth)  # as sph.scenarios.tank.HydrostaticTank
     s = Scheme(dx=DX, c0=c0, kernel="wendland", alpha=0.01, delta=0.1, gravity=(0.0, -G))
     water = _fluid_above_bed(TANK, width, depth, DX, s)
     walls = polyline_walls(TANK, DX, s.rho0, surface=lambda x: np.full_like(x, depth),

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from sph.kernel import WENDLAND_C2, lattice_density_ratio, wendland_w
+from sph.engine.kernel import WENDLAND_C2, lattice_density_ratio, wendland_w
 from validation import stability_suite as ss
 
 

@@ -1,4 +1,5 @@
-"""When a flume run has its answer (sph.stopping): the rules on synthetic series, then the
+"""When a flume run has its answer (sph.measurement.stopping): the rules on synthetic series, then
+the
 flume stopping on them at CI size."""
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from sph.stopping import (
+from sph.measurement.stopping import (
     CONVERGED,
     FIXED,
     MIN_BATCHES,
@@ -166,7 +167,7 @@ def test_a_settled_run_whose_y2_wanders_runs_to_the_cap():
 
 @pytest.fixture(scope="module")
 def small_flume():
-    from sph.flume import Flume
+    from sph.scenarios.flume import Flume
 
     return Flume(y1=0.1, v1=4.0 * math.sqrt(9.81 * 0.1), dx=0.1 / 4, hold_toe=True)
 
@@ -175,7 +176,7 @@ def test_the_flume_stops_when_its_rule_is_met(small_flume):
     """A rule every series meets at once (tolerances of 100 %, no settling delay): the run
     stops after one settling window and one averaging window of its own, well before the
     cap, and its summary averages that window."""
-    from sph.flume import run_flume
+    from sph.scenarios.flume import run_flume
 
     easy = SteadyStop(window=0.05, average=0.1, batch=0.1 / MIN_BATCHES, toe_tol=10.0,
                       drift_tol=1.0, y2_tol=1.0)
@@ -192,7 +193,7 @@ def test_the_flume_runs_to_its_cap_when_the_rule_is_never_met(small_flume):
     """Settling allowed only after the cap (t_min): the averaging starts at cap - average
     and the run ends at the cap, saying it had not settled. (A y2 tolerance cannot force
     this at CI size: y2 reads whole particle layers, so its batch means can be equal.)"""
-    from sph.flume import run_flume
+    from sph.scenarios.flume import run_flume
 
     late = SteadyStop(window=0.05, average=0.1, batch=0.1 / MIN_BATCHES, toe_tol=10.0,
                       drift_tol=1.0, y2_tol=1.0, t_min=10.0)

@@ -1,6 +1,7 @@
 """The source paper's validation case: the Lopez et al. (2010) reservoir release (slow).
 
-data/scenes/lopez2010.toml run to 20 s (sph.reservoir, validation.lopez_suite) and compared
+data/scenes/lopez2010.toml run to 20 s (sph.scenarios.reservoir, validation.lopez_suite) and
+compared
 with the source paper's Table 1 (data/lopez2010_table1.csv). Tolerances come from the paper's
 own scatter: once its jump is steady (t >= 10 s, its Fig. 4), its SPH2 y2 lies -4.1 %, +0.3 %
 and +1.2 % from Belanger's y2 of its y1, F1, and its two SPH models within 1 % of each other;

@@ -36,7 +36,7 @@ def test_dambreak_with_sps_turbulence():
     # laminar + SPS instead of artificial viscosity (the paper's SPH2 model): the front keeps
     # the same lead over the experiment (measured mean +10.8 %, max 17.5 % at a/20); the same
     # bounds as the artificial-viscosity run, for the same reasons
-    from sph.dambreak import DamBreak, run_dambreak
+    from sph.scenarios.dambreak import DamBreak, run_dambreak
 
     res = run_dambreak(DamBreak(dx=1 / 20, viscosity="sps"), threads=1)
     err = sph_suite.front_error(res.front, 1.0)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import pytest
 
 from reference.scene import load_case
-from sph.flume import flume_from_case, run_flume
+from sph.scenarios.flume import flume_from_case, run_flume
 from validation.datasets import DATA_DIR
 
 pytestmark = pytest.mark.slow

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from reference.errors import InputError
-from sph.dambreak import DamBreak, run_dambreak
-from sph.physics import FLUID, REPULSIVE
+from sph.engine.physics import FLUID, REPULSIVE
+from sph.scenarios.dambreak import DamBreak, run_dambreak
 from validation.sph_suite import front_error
 
 

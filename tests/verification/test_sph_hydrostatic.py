@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from sph.tank import HydrostaticTank, run_tank
+from sph.scenarios.tank import HydrostaticTank, run_tank
 
 
 def test_tank_at_rest_for_two_seconds():
@@ -20,7 +20,7 @@ def test_tank_at_rest_for_two_seconds():
     # Bottom pressure within 3 % of rho0 g H. Measured -1.6 % (dx = 0.05) and -2.4 %
     # (dx = 0.025): the dynamic boundary's effective wall lies within about dx/2 of the lattice
     # face the pressure is extrapolated to (5 % of H at this resolution, an upper bound), and
-    # the Wendland lattice bias at h/dx = 1.3 is 1.05 % (sph.kernel.lattice_density_ratio).
+    # the Wendland lattice bias at h/dx = 1.3 is 1.05 % (sph.engine.kernel.lattice_density_ratio).
     # 3 % keeps the measured error with margin and fails for a missing gravity or EOS error.
     assert abs(r["p_bottom_error"]) < 0.03
     # the free surface neither drops (leak through the bottom) nor rises by a particle spacing
@@ -41,8 +41,9 @@ def test_tank_with_mls_filter_is_quieter():
 
 def test_repulsive_tank_at_rest_for_two_seconds():
     # The same tank with repulsive walls (Monaghan & Kos 1999, paper eq. 20, A = 0.01 c0^2/h),
-    # settled first with velocity damping (sph.settle: 20 sqrt(H/g) = 4.5 s, tau = sqrt(H/g)),
-    # then 2 s from rest. alpha = 0.1 (sph.tank: the walls exert no viscous force).
+    # settled first with velocity damping (sph.engine.settle: 20 sqrt(H/g) = 4.5 s, tau =
+    # sqrt(H/g)),
+    # then 2 s from rest. alpha = 0.1 (sph.scenarios.tank: the walls exert no viscous force).
     tank = HydrostaticTank(dx=0.05, boundary="repulsive")
     r = run_tank(tank, t_end=2.0, threads=1)
     assert r["n_steps"] > 1000

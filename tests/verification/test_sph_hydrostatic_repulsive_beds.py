@@ -2,8 +2,8 @@
 
 A periodic strip two corrugation wavelengths wide (s = 0.3 m, t_c = 0.1 m: 4 particles per
 t_c at dx = 0.025 m, water 0.3 m over the crests) over one line of repulsive particles laid
-along the bed (:func:`sph.repulsive.wall_polyline`), settled as the repulsive tank is
-(:mod:`sph.settle`: 20 sqrt(H/g), tau = sqrt(H/g)), then run 1 s from rest. The bounds are
+along the bed (:func:`sph.engine.repulsive.wall_polyline`), settled as the repulsive tank is
+(:mod:`sph.engine.settle`: 20 sqrt(H/g), tau = sqrt(H/g)), then run 1 s from rest. The bounds are
 those the dynamic walls meet over a 45-degree bump and the repulsive tank meets
 (tests/unit/test_sph_walls.py, tests/verification/test_sph_hydrostatic.py); measured
 figures in each test.
@@ -26,13 +26,13 @@ import numpy as np
 import pytest
 
 from reference.bed import Bed
-from sph.particles import Particles, hydrostatic_density
-from sph.physics import FLUID, REPULSIVE
-from sph.repulsive import wall_polyline
-from sph.settle import settle
-from sph.simulation import Callback, Domain, Scheme, Simulation
-from sph.tank import ALPHA_REPULSIVE
-from sph.walls import distance_to_polyline
+from sph.engine.particles import Particles, hydrostatic_density
+from sph.engine.physics import FLUID, REPULSIVE
+from sph.engine.repulsive import wall_polyline
+from sph.engine.settle import settle
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.walls import distance_to_polyline
+from sph.scenarios.tank import ALPHA_REPULSIVE
 
 G = 9.81
 DX = 0.025
@@ -77,7 +77,7 @@ def _strip(shape: str) -> tuple[Particles, Scheme, Domain, np.ndarray]:
     n0 = np.array([nx[0] + nx[-1], ny[0] + ny[-1]])
     x, y, nx, ny = x[:-1], y[:-1], nx[:-1].copy(), ny[:-1].copy()
     nx[0], ny[0] = n0 / np.hypot(*n0)
-    c0 = 10.0 * math.sqrt(2.0 * G * (DEPTH + TC))  # as sph.tank.HydrostaticTank
+    c0 = 10.0 * math.sqrt(2.0 * G * (DEPTH + TC))  # as sph.scenarios.tank.HydrostaticTank
     s = Scheme(dx=DX, c0=c0, alpha=ALPHA_REPULSIVE, delta=0.1, repulsive_spacing=spacing / DX,
                gravity=(0.0, -G))
     gx, gy = np.meshgrid((np.arange(round(WIDTH / DX)) + 0.5) * DX,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sph.poiseuille import Poiseuille, poiseuille_profile, run_poiseuille
+from sph.scenarios.poiseuille import Poiseuille, poiseuille_profile, run_poiseuille
 
 
 def test_series_solution_is_right():

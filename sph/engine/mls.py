@@ -1,7 +1,7 @@
 """MLS density filter (first-order corrected kernel) with a Shepard fallback (Numba).
 
 Weakly compressible SPH densities develop particle-scale noise that the pressure (Tait EOS,
-:mod:`sph.physics`) amplifies. The source paper (Syamsuri & Bhimadi, eqs. 13-18), after
+:mod:`sph.engine.physics`) amplifies. The source paper (Syamsuri & Bhimadi, eqs. 13-18), after
 Colagrossi & Landrini (2003) and Dilts (1999), re-initialises the density every few steps with
 a moving-least-squares (MLS) interpolation of first order. For particle ``a`` (``i`` here),
 neighbours ``b`` (``j``), per unit depth, SI units:
@@ -59,16 +59,18 @@ single row of particles, or a line with one stray particle near the support edge
 ~1e-4..1e-3) fall back to Shepard. The test is written ``det > DET_TOL * product`` (no
 division), so zero diagonals (an isolated particle) and NaN fall back too.
 
-Boundary particles (kind :data:`sph.physics.BOUNDARY`, dynamic boundary) are neighbours of the
+Boundary particles (kind :data:`sph.engine.physics.BOUNDARY`, dynamic boundary) are neighbours of
+the
 fluid particles in the sums, but their own density is copied unchanged: it is the wall's
 pressure source, evolved by the continuity equation, and the outer wall layers have a support
 that is empty on the far side of the wall. Their ``used_shepard`` flag is 0. Repulsive wall
-particles (:mod:`sph.repulsive`) and parked ones are not neighbours: they carry no fluid
+particles (:mod:`sph.engine.repulsive`) and parked ones are not neighbours: they carry no fluid
 mass, so next to a repulsive wall the support is cut and the first-order MLS correction,
 which reproduces a linear density from a one-sided support, is what keeps the filtered
 density of the wall rows unbiased (Shepard's would read it low there).
 
-The pair loop is that of :mod:`sph.neighbours` / :func:`sph.physics.interactions`: arrays sorted
+The pair loop is that of :mod:`sph.engine.neighbours` / :func:`sph.engine.physics.interactions`:
+arrays sorted
 by cell, ``prange`` over blocks of ``PAIR_BLOCK`` particles, one contiguous j-range per stencil
 row; each i writes only its own outputs, and ``rho_out`` must not alias ``rho`` (all new values
 are computed from the old ones).
@@ -81,9 +83,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sph.kernel import kernel_w
-from sph.neighbours import PAIR_BLOCK, cell_coords, stencil_range, stencil_reach
-from sph.physics import FLUID, SKIP_ALWAYS
+from sph.engine.kernel import kernel_w
+from sph.engine.neighbours import PAIR_BLOCK, cell_coords, stencil_range, stencil_reach
+from sph.engine.physics import FLUID, SKIP_ALWAYS
 
 DET_TOL: float = 0.01  # det A / (A_00 A_11 A_22) below this: Shepard (module docstring)
 
@@ -95,7 +97,7 @@ def _moments(i: int, x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.nda
              ) -> tuple[float, float, float, float, float, float, float, float, float]:
     """Sums over the neighbours j of particle i (self included), offsets ``s = r_ij / h``.
 
-    Repulsive wall particles and parked ones (``SKIP_ALWAYS`` of :mod:`sph.physics`) are not
+    Repulsive wall particles and parked ones (``SKIP_ALWAYS`` of :mod:`sph.engine.physics`) are not
     neighbours: they carry no fluid mass (the pair loop skips them likewise).
 
     Returns ``(a00, a01, a02, a11, a12, a22, m0, m1, m2)``: the six entries of the symmetric
@@ -155,19 +157,20 @@ def mls_filter(x: np.ndarray, y: np.ndarray, rho: np.ndarray, mass: np.ndarray, 
     Parameters
     ----------
     x, y : ndarray of float64, shape (n,)
-        Positions [m], sorted by cell (:meth:`sph.neighbours.NeighbourSearch.sort`) with
+        Positions [m], sorted by cell (:meth:`sph.engine.neighbours.NeighbourSearch.sort`) with
         `cell_start` from that sort.
     rho : ndarray of float64, shape (n,)
         Densities before filtering [kg/m^3], > 0.
     mass : ndarray of float64, shape (n,)
         Particle masses [kg/m] (per unit depth), sorted like `x`; for the uniform mass of
-        :class:`sph.simulation.Scheme` pass ``np.full(n, mass)``.
+        :class:`sph.engine.simulation.Scheme` pass ``np.full(n, mass)``.
     h : float
         Smoothing length [m]; the support radius is 2 h.
     kernel : int
-        Kernel kind (:data:`sph.kernel.WENDLAND_C2` or :data:`sph.kernel.CUBIC_SPLINE`).
+        Kernel kind (:data:`sph.engine.kernel.WENDLAND_C2` or
+        :data:`sph.engine.kernel.CUBIC_SPLINE`).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (cell side >= 2 h).
+        The cell list of :mod:`sph.engine.neighbours` (cell side >= 2 h).
     kind : ndarray of int8, shape (n,)
         FLUID or BOUNDARY; boundary densities are copied unchanged (module docstring).
     rho_out : ndarray of float64, shape (n,)

@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 
 from reference.errors import InputError
-from sph.particles import Particles, fluid_block
-from sph.physics import BOUNDARY, FLUID
-from sph.simulation import Domain, Scheme, Simulation
+from sph.engine.particles import Particles, fluid_block
+from sph.engine.physics import BOUNDARY, FLUID
+from sph.engine.simulation import Domain, Scheme, Simulation
 
 
 def poiseuille_profile(y: np.ndarray, t: float, width: float, nu: float, force: float,

@@ -10,7 +10,7 @@ y2 and the jump length, not from a laboratory channel's length)::
     .. x_out                a downstream reach of one y2 where y2 is measured
     x_out .. x_end          outflow buffer (4 dx >= 2h), velocity q / y_t
 
-The bed is a polyline of dynamic boundary particles (:func:`sph.walls.polyline_walls`), or
+The bed is a polyline of dynamic boundary particles (:func:`sph.engine.walls.polyline_walls`), or
 a line of repulsive ones (the source paper's walls; :meth:`Flume.build`): the smooth upstream
 bed at z = 0 and, where the scene has one, the corrugated segment whose crests are level with
 it (the source paper's set-up). The run starts from the 1D model's solution
@@ -43,22 +43,22 @@ from reference.hydraulics import (
     roller_length,
 )
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
-from sph import jump_diagnostics as jd
-from sph.checkpoint import advance, restore
-from sph.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
-from sph.open_boundary import OUTLET_DEPTHS, OpenBoundaries, TailwaterController
-from sph.particles import Particles, hydrostatic_density, repulsive_line, repulsive_polyline
-from sph.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW, REPULSIVE
-from sph.repulsive import offset_polyline
-from sph.resources import ParticleEstimate, bed_extras, check_memory
-from sph.settle import standoff
-from sph.simulation import Callback, Domain, Scheme, Simulation
-from sph.stopping import FIXED, SteadyStop, StopState
-from sph.walls import distance_to_polyline, polyline_walls
+from sph.engine.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
+from sph.engine.particles import Particles, hydrostatic_density, repulsive_line, repulsive_polyline
+from sph.engine.physics import BOUNDARY, FLUID, INACTIVE, INFLOW, OUTFLOW, REPULSIVE
+from sph.engine.repulsive import offset_polyline
+from sph.engine.resources import ParticleEstimate, bed_extras, check_memory
+from sph.engine.settle import standoff
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.walls import distance_to_polyline, polyline_walls
+from sph.io.checkpoint import advance, restore
+from sph.measurement import jump_diagnostics as jd
+from sph.measurement.stopping import FIXED, SteadyStop, StopState
+from sph.scenarios.open_boundary import OUTLET_DEPTHS, OpenBoundaries, TailwaterController
 
 if TYPE_CHECKING:
     from reference.scene import Case
-    from sph.checkpoint import Checkpointer
+    from sph.io.checkpoint import Checkpointer
 
 BUFFER_COLUMNS = 4  # inflow buffer width in dx (>= 3 covers 2h = 2.6 dx)
 OUTFLOW_COLUMNS = 4  # outflow buffer length in dx
@@ -72,7 +72,7 @@ WALL_LAYERS = 3
 # std) and 0.1 % (11 per y1) from the full reach, for a third fewer particles
 CORRUGATED_REACH = 0.5
 CORRUGATED_SHAPES = tuple(s for s in SHAPES if s != "smooth")
-VISCOSITIES = CLOSURES  # Flume.viscosity (sph.closures)
+VISCOSITIES = CLOSURES  # Flume.viscosity (sph.engine.closures)
 BOUNDARIES = ("dynamic", "repulsive")  # Flume.boundary
 EDDY_ON_A_BED = (
     "flume: viscosity = 'eddy' on a corrugated or profiled bed is not validated: at 10 "
@@ -124,7 +124,7 @@ class Flume:
         MLS density filter (paper eqs. 13-18) every this many steps; 0 = off.
     wall_pressure : str
         "continuity" (the engine's dynamic boundaries) or "extrapolated" (Adami et al. 2012;
-        :mod:`sph.wall_pressure`). Under the supercritical stream the continuity density of
+        :mod:`sph.engine.wall_pressure`). Under the supercritical stream the continuity density of
         the bed drifts (+2.7 % in 0.3 s at 5 particles per y1) and lifts the stream; the
         extrapolated wall does not drift, but let a particle through the bed under the toe
         at t = 0.34 s in the same flume, so it is not the default.
@@ -154,18 +154,18 @@ class Flume:
         single particles torn from the jet reach -11 to -17 % (measured at 5 particles per
         y1) while the flow is sound; a blow-up goes far beyond.
     viscosity : str
-        The closure (:mod:`sph.closures`): "artificial", "sps" (laminar nu + SPS turbulence,
+        The closure (:mod:`sph.engine.closures`): "artificial", "sps" (laminar nu + SPS turbulence,
         alpha then 0), "eddy" (the artificial viscosity plus a uniform eddy viscosity
         ``eddy_coefficient * q``, free-slip at the bed with ``wall_viscosity = 0``: the
         closure that mixes the wall jet under the roller, docs/flume.md) or "mixing_length"
         (the artificial viscosity plus nu_t = l_m^2 |S| per particle, l_m = min(0.41 d,
-        0.27 H), the 0.27 taken from the smooth bed at F1 = 4: :mod:`sph.closures`).
+        0.27 H), the 0.27 taken from the smooth bed at F1 = 4: :mod:`sph.engine.closures`).
     eddy_coefficient : float
         Eddy viscosity over the inflow's unit discharge, nu_t / (y1 V1) (scale-free under
         Froude similarity), for ``viscosity = "eddy"``; 0.05 gives nu_t = 0.0198 m^2/s at
         y1 = 0.1 m, F1 = 4.
     closure_spec : Closure or None
-        A closure object (:mod:`sph.closures`) with coefficients of its own; it replaces the
+        A closure object (:mod:`sph.engine.closures`) with coefficients of its own; it replaces the
         one that ``viscosity``, ``alpha``, ``nu`` and ``eddy_coefficient`` name, and
         ``viscosity`` is set to its name.
     nu, rho0, g : float
@@ -173,7 +173,7 @@ class Flume:
     pool_fraction : float
         Recycling pool size as a fraction of the initial fluid particles.
     outlet_depth : str
-        What the outlet condition holds at the tailwater y_t (:mod:`sph.open_boundary`):
+        What the outlet condition holds at the tailwater y_t (:mod:`sph.scenarios.open_boundary`):
         "momentum" (the default: the momentum depth of the water reaching the outlet, so
         that the outlet holds the momentum flux of a uniform stream y_t deep, the far field
         of a frictionless channel) or "surface" (its surface level, the earlier law;
@@ -414,9 +414,9 @@ class Flume:
 
         With repulsive walls the water is placed where it stands at rest over them. Still
         water stands off a repulsive wall by a height that falls with the bed pressure
-        (:func:`sph.settle.standoff`; on the F1 = 4 flume 2.4 dx under y1 and 1.7 dx under
+        (:func:`sph.engine.settle.standoff`; on the F1 = 4 flume 2.4 dx under y1 and 1.7 dx under
         y2, against dx/2 for the lattice on dynamic walls). So the bed's wall line is the
-        bed polyline moved back by ``standoff(y_t) - dx/2`` (:func:`sph.repulsive.
+        bed polyline moved back by ``standoff(y_t) - dx/2`` (:func:`sph.engine.repulsive.
         offset_polyline`): under the tailwater the lowest row stands dx/2 above the bed's
         face, as on dynamic walls, and the bed, its corrugations and every depth measure
         keep their datum. The shallower stream stands higher by ``lift = standoff(y1) -
@@ -424,7 +424,7 @@ class Flume:
         it (the latter blended to zero between the depths y1 and y_t), and the gate's lip,
         a vertical line at x = 0 facing downstream, is at ``y1 + lift + dx/2``, a spacing
         above the stream's top row, out of reach of its P(x). Both lines are sampled at one
-        spacing (:func:`sph.repulsive.wall_polyline`; the gate's top is moved to a whole
+        spacing (:func:`sph.engine.repulsive.wall_polyline`; the gate's top is moved to a whole
         number of them), which the scheme's ``repulsive_spacing`` is set to.
 
         Parameters
@@ -526,7 +526,7 @@ class Flume:
 
 @dataclass
 class FlumeSetup:
-    """A built flume: what :class:`sph.simulation.Simulation` needs, plus the geometry.
+    """A built flume: what :class:`sph.engine.simulation.Simulation` needs, plus the geometry.
 
     ``standoffs``: with repulsive walls, the rest heights [m] of the lowest row over a
     repulsive bed under y1 and under the tailwater (:meth:`Flume.build`); None otherwise.
@@ -561,10 +561,12 @@ class FlumeRun:
     ``profile`` holds, per column of width dx (centres ``x`` [m]), the window means of the
     free surface ``eta`` [m] (NaN where never wet), the bed ``bed`` [m], the discharge ``q``
     [m^2/s], the momentum flux ``momentum`` [m^3/s^2] and the momentum coefficient ``beta``
-    (:func:`sph.jump_diagnostics.column_fluxes`): where beta is well above 1 the velocity
+    (:func:`sph.measurement.jump_diagnostics.column_fluxes`): where beta is well above 1 the
+    velocity
     profile is not uniform and the depth is below the one Belanger's balance gives; and
     ``u_surface`` [m/s], the mean horizontal velocity of the surface layer (the fluid within
-    1.5 dx below the instantaneous surface, :func:`sph.jump_diagnostics.surface_velocity`;
+    1.5 dx below the instantaneous surface,
+    :func:`sph.measurement.jump_diagnostics.surface_velocity`;
     NaN where never sampled), negative in the roller's reverse flow.
     ``depth_history`` is the clear-water depth [m] of every column (centres
     ``profile["x"]``) at every sample, shape (k, m): the measurements can be re-read from it.
@@ -593,7 +595,7 @@ class FlumeProbe:
     window_eta: list[np.ndarray] | None = None
     window_us: list[np.ndarray] | None = None
     bed_ids: np.ndarray | None = None
-    stop: StopState | None = None  # a run that stops when converged (sph.stopping)
+    stop: StopState | None = None  # a run that stops when converged (sph.measurement.stopping)
 
     def __init__(self, setup: FlumeSetup, controller: TailwaterController | None) -> None:
         self.setup = setup
@@ -680,10 +682,11 @@ class FlumeProbe:
                          ) -> dict[str, float]:
         """The momentum balance at the y2 section (a band one y2 wide around it, as for q2):
         ``M2``, the momentum flux with SPH's pressure per unit width and density
-        [m^3/s^2] (:func:`sph.jump_diagnostics.column_fluxes`), ``beta2``, the momentum
+        [m^3/s^2] (:func:`sph.measurement.jump_diagnostics.column_fluxes`), ``beta2``, the momentum
         coefficient (1 for a uniform velocity profile), and ``y2_momentum`` [m], the depth of
         the uniform, hydrostatic stream with that M and the band's discharge
-        (:func:`sph.jump_diagnostics.uniform_stream_depth`): what the section's flow settles
+        (:func:`sph.measurement.jump_diagnostics.uniform_stream_depth`): what the section's flow
+        settles
         to downstream on a frictionless bed once its profile is uniform. NaN when the band
         holds no forward flow or carries less than a critical stream's momentum (a surge
         passing). `pres`: the particles' pressures [Pa], shape (n,) (default: computed)."""
@@ -763,7 +766,8 @@ class FlumeProbe:
 
         Minus the x-force the bed's boundary particles (:meth:`bed_particles`) exert on the
         FLUID particles with ``x_lo <= x < x_hi``, from the solver's own pair terms
-        (:func:`sph.jump_diagnostics.wall_force`: pressure, and the artificial and laminar
+        (:func:`sph.measurement.jump_diagnostics.wall_force`: pressure, and the artificial and
+        laminar
         viscosity scaled by the scheme's ``wall_viscosity``; the SPS stress of a wall pair,
         with ``sps`` on, is not included). With repulsive walls, minus the x-force of the
         wall lines on that water (:meth:`Simulation.repulsive_accelerations`): no shear, so
@@ -778,7 +782,8 @@ class FlumeProbe:
         test_wall_force_on_a_flat_bed; 20.9 N/m against 22.3 on the initial state of the
         F1 = 4 flume at 4 particles per y1, 8.4 against 8.9 at 10). The water-water pair
         forces across the two sections lack the same share, so it is no loss of the
-        jump's momentum: the momentum fluxes of :func:`sph.jump_diagnostics.column_fluxes`
+        jump's momentum: the momentum fluxes of
+        :func:`sph.measurement.jump_diagnostics.column_fluxes`
         (each particle's own pressure) do not see it, and in a steady window
         ``eps_momentum`` should fall short of ``eps`` by about 2 delta (y2 - y1) / y1^2 on a
         smooth bed (0.46 at 4 particles per y1, F1 = 4; not yet measured).
@@ -835,7 +840,8 @@ class FlumeProbe:
 
     def surface_batches(self) -> dict[str, np.ndarray] | None:
         """The window's samples in floor(sqrt N) consecutive batches (as
-        :func:`sph.jump_diagnostics.time_statistics` batches a series): the batch means of
+        :func:`sph.measurement.jump_diagnostics.time_statistics` batches a series): the batch means
+        of
         ``eta`` and ``u_surface`` per column, shape (n_batches, m) each (NaN where a column
         has no sample in a batch); None with fewer than 4 samples (2 batches)."""
         if not self.window_eta or not self.window_us:
@@ -873,13 +879,13 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     progress : callable, optional
         progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`. With `steady`, an
         object with a ``note`` attribute gets the stop's state line
-        (:meth:`sph.stopping.StopState.describe`) there before each call.
+        (:meth:`sph.measurement.stopping.StopState.describe`) there before each call.
     snapshots : callable, optional
-        A callback fn(sim) (e.g. :class:`sph.output.SnapshotWriter`) fired every
+        A callback fn(sim) (e.g. :class:`sph.io.output.SnapshotWriter`) fired every
         `snapshot_every` seconds.
     fields : bool
         Also return the vorticity and velocity on a grid of spacing dx at the end
-        (:func:`sph.jump_diagnostics.vorticity_grid`).
+        (:func:`sph.measurement.jump_diagnostics.vorticity_grid`).
     checkpoint : Checkpointer, optional
         Writes checkpoints on its schedules, on SIGINT/SIGTERM and at the end.
     resume : str or Path, optional
@@ -888,10 +894,11 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         None keeps the checkpoint's).
     steady : bool or SteadyStop
         Stop once the jump has settled and y2's window mean has converged
-        (:meth:`sph.stopping.SteadyStop.for_flume`: the toe within y1 of its target and the
+        (:meth:`sph.measurement.stopping.SteadyStop.for_flume`: the toe within y1 of its target and
+        the
         tailwater drifting by <= 0.5 % over 10 sqrt(y1/g), then y2's standard error <= 1 %),
         with `t_end` as the cap (default 100 sqrt(y1/g)); the summary's ``stop_reason`` says
-        how the run ended. A :class:`~sph.stopping.SteadyStop` sets other rules.
+        how the run ended. A :class:`~sph.measurement.stopping.SteadyStop` sets other rules.
 
     Returns
     -------
@@ -1059,14 +1066,14 @@ def summarise(flume: Flume, series: dict[str, np.ndarray], t0: float, t1: float,
     -------
     dict
         Means and ``_std`` of the series, and: ``jump_length`` [m] (Hager's L_j on the mean
-        surface, :func:`sph.jump_diagnostics.levelling_point`, with
+        surface, :func:`sph.measurement.jump_diagnostics.levelling_point`, with
         ``jump_length_definition`` and ``jump_length_reason``, '' when found),
         ``rise_length`` [m] (toe to the end of the mean surface's rise,
-        :func:`sph.jump_diagnostics.rise_end`: found also where the surface never levels
+        :func:`sph.measurement.jump_diagnostics.rise_end`: found also where the surface never levels
         out, on a corrugated bed; with its ``_definition`` and ``_reason``),
         ``jump_length_instantaneous`` [m] (the time mean of x_end - x_toe of each sample,
         x_end where the depth first reaches 0.95 y2), ``roller_length`` [m] (toe to the
-        surface stagnation point of the mean flow, :func:`sph.jump_diagnostics.
+        surface stagnation point of the mean flow, :func:`sph.measurement.jump_diagnostics.
         stagnation_point`, with ``roller_length_definition`` and ``roller_length_reason``),
         ``bed_force`` [N/m] (the bed's drag between the y1 and y2 sections), and the bed
         shear coefficient three ways, each over rho0 g y1^2 / 2 with the measured y1:
@@ -1215,7 +1222,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     Raises
     ------
     InputError
-        For what the flume does not model: a reservoir scene (:mod:`sph.reservoir` runs
+        For what the flume does not model: a reservoir scene (:mod:`sph.scenarios.reservoir` runs
         it) and a weir control (not yet; docs/flume.md).
     """
     from dataclasses import replace
@@ -1225,7 +1232,7 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
     if sc.inflow is None:
         raise InputError(
             f"scene {sc.name!r}: the SPH flume needs an [inflow]; a [reservoir] scene (Lopez "
-            "et al. 2010) runs as a reservoir release: sph.reservoir.reservoir_from_case")
+            "et al. 2010) runs as a reservoir release: sph.scenarios.reservoir.reservoir_from_case")
     if sc.control.kind == "weir":
         raise InputError(
             f"scene {sc.name!r}: [control] kind = 'weir' is not run by the SPH flume yet; use "

@@ -31,12 +31,12 @@ import numba
 import numpy as np
 
 from reference.errors import InputError
-from sph.integrator import kick, kick_drift, predict, rate_maxima
-from sph.kernel import kernel_kind, particle_mass, smoothing_length
-from sph.mls import mls_filter
-from sph.neighbours import CellGrid, NeighbourSearch, stencil_reach
-from sph.particles import Particles
-from sph.physics import (
+from sph.engine.integrator import kick, kick_drift, predict, rate_maxima
+from sph.engine.kernel import kernel_kind, particle_mass, smoothing_length
+from sph.engine.mls import mls_filter
+from sph.engine.neighbours import CellGrid, NeighbourSearch, stencil_reach
+from sph.engine.particles import Particles
+from sph.engine.physics import (
     BOUNDARY,
     FLUID,
     GAMMA,
@@ -46,13 +46,13 @@ from sph.physics import (
     interactions,
     pressure_terms,
 )
-from sph.repulsive import repulsive_forces
-from sph.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress_from_gradient
-from sph.wall_pressure import extrapolate_wall_pressure
+from sph.engine.repulsive import repulsive_forces
+from sph.engine.sps import CI_BLIN, CS_SMAGORINSKY, add_sps_acceleration, sps_stress_from_gradient
+from sph.engine.wall_pressure import extrapolate_wall_pressure
 
 if TYPE_CHECKING:
-    from sph.checkpoint import Checkpointer
-    from sph.closures import MixingLengthField
+    from sph.engine.closures import MixingLengthField
+    from sph.io.checkpoint import Checkpointer
 
 #: The energy check's tolerance: the mechanical energy of a closed system
 #: (:meth:`Simulation._mechanical_energy`) may rise above its running minimum by this fraction
@@ -111,13 +111,13 @@ class Scheme:
         Laminar kinematic viscosity [m^2/s] (0 = off); adds the viscous dt limit
         0.125 h^2 / nu0.
     sps : bool
-        Add the SPS turbulence closure (Dalrymple & Rogers 2006; :mod:`sph.sps`) with
+        Add the SPS turbulence closure (Dalrymple & Rogers 2006; :mod:`sph.engine.sps`) with
         Smagorinsky Cs = 0.12 and Blin C_I = 0.0066, filter width dx.
     repulsive_spacing : float
         Spacing of repulsive wall particles in units of dx (the P(x) smoothing of Monaghan &
         Kos 1999 uses it).
     mls_every : int
-        Apply the MLS density filter (paper eqs. 13-18, :mod:`sph.mls`) every this many
+        Apply the MLS density filter (paper eqs. 13-18, :mod:`sph.engine.mls`) every this many
         steps; 0 = off (the default relies on density diffusion instead).
     cfl : float
         Courant factor of the variable dt.
@@ -128,7 +128,7 @@ class Scheme:
     wall_pressure : str
         "continuity": dynamic boundary particles evolve their density by continuity
         (Crespo et al. 2007); "extrapolated": their pressure is that of the fluid around them
-        plus the hydrostatic difference (Adami et al. 2012; :mod:`sph.wall_pressure`), which
+        plus the hydrostatic difference (Adami et al. 2012; :mod:`sph.engine.wall_pressure`), which
         does not drift under a fast stream.
     wall_viscosity : float
         Factor on the viscous terms (artificial and laminar) between fluid and wall
@@ -269,7 +269,7 @@ class Simulation:
     boundaries : list of StepBoundary, optional
         Applied every step (open boundaries: inflow, outflow).
     eddy : MixingLengthField, optional
-        A per-particle eddy viscosity (:mod:`sph.closures`), updated after every force
+        A per-particle eddy viscosity (:mod:`sph.engine.closures`), updated after every force
         evaluation from the velocity gradient that evaluation summed, and used, lagged by one
         step, in the next evaluation's laminar term instead of the scheme's uniform ``nu0``.
     check_energy : bool or None
@@ -289,7 +289,7 @@ class Simulation:
     # first SPS force evaluation allocates it (a class default, so that a run restored from a
     # checkpoint written before the fused SPS loop gets it the same way)
     vgrad: np.ndarray = np.zeros((0, 4))
-    # a per-particle eddy viscosity (sph.closures.MixingLengthField) and the viscosity it
+    # a per-particle eddy viscosity (sph.engine.closures.MixingLengthField) and the viscosity it
     # writes, shape (n,) [m^2/s] (class defaults: a run restored from an older checkpoint)
     eddy: MixingLengthField | None = None
     nu_p: np.ndarray = np.zeros(0)
@@ -305,7 +305,8 @@ class Simulation:
         self.callbacks = list(callbacks or [])
         self.boundaries = list(boundaries or [])
         self.t = 0.0
-        # set by a callback that has the run's answer (sph.stopping): run() returns after
+        # set by a callback that has the run's answer (sph.measurement.stopping): run() returns
+        # after
         # the step in which it was set
         self.stop_requested = False
         if threads is not None and threads < 1:
@@ -373,7 +374,7 @@ class Simulation:
         self._t_e_min = 0.0  # ... and when it was reached [s]
         self._e_scale = math.nan  # energy above the lowest state at the first check [J/m]
         self._dt0 = math.nan  # the first step's dt [s]: the dt-collapse check's reference
-        #: a :class:`sph.checkpoint.Checkpointer` asked after every step (not pickled with the
+        #: a :class:`sph.io.checkpoint.Checkpointer` asked after every step (not pickled with the
         #: simulation: a resumed run attaches its own)
         self.checkpointer: Checkpointer | None = None
 

@@ -2,7 +2,7 @@
 
 Why. A fluid block on the lattice with hydrostatic density is in equilibrium with dynamic
 boundary particles (they continue the lattice and carry the hydrostatic pressure), but not
-with repulsive walls (Monaghan & Kos 1999, :mod:`sph.repulsive`): next to such a wall the
+with repulsive walls (Monaghan & Kos 1999, :mod:`sph.engine.repulsive`): next to such a wall the
 kernel support of a fluid particle is cut, and the wall force R(y) at the lattice distance
 dx/2 (~270 m/s^2 in the 0.5 m tank at dx = 0.05 m) is not the ~150 m/s^2 the cut pressure
 support calls for, so the water is thrown off the wall. Its equilibrium lies a stand-off
@@ -28,9 +28,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from reference.errors import InputError
-from sph.particles import Particles, hydrostatic_density
-from sph.physics import FLUID, REPULSIVE
-from sph.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.particles import Particles, hydrostatic_density
+from sph.engine.physics import FLUID, REPULSIVE
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ def settle(particles: Particles, scheme: Scheme, domain: Domain, t_settle: float
     particles : Particles
         Initial state; not modified.
     scheme, domain
-        As for :class:`sph.simulation.Simulation`.
+        As for :class:`sph.engine.simulation.Simulation`.
     t_settle : float
         Settling time [s], > 0; several tau and several periods of the slowest mode to damp.
     tau : float
@@ -81,7 +81,7 @@ def settle(particles: Particles, scheme: Scheme, domain: Domain, t_settle: float
     ------
     InputError
         If t_settle or tau is not a positive finite time.
-    sph.simulation.SimulationError
+    sph.engine.simulation.SimulationError
         If the settling run fails its health check.
     """
     for name, val in (("t_settle", t_settle), ("tau", tau)):

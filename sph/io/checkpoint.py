@@ -1,6 +1,6 @@
 """Checkpoints: a run's whole state on disk, so a killed run can be resumed.
 
-A :class:`Checkpointer` is attached to a :class:`sph.simulation.Simulation`
+A :class:`Checkpointer` is attached to a :class:`sph.engine.simulation.Simulation`
 (``sim.checkpointer``); after every step the simulation asks it whether a checkpoint is due
 (a simulated-time schedule, ``every_t``, and a wall-time schedule, ``every_wall``) and whether
 a stop was requested (SIGINT or SIGTERM while :meth:`Checkpointer.signals` is active). The
@@ -39,10 +39,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from reference.errors import InputError
-from sph.atomic import atomic_write_bytes
+from sph.io.atomic import atomic_write_bytes
 
 if TYPE_CHECKING:
-    from sph.simulation import Simulation
+    from sph.engine.simulation import Simulation
 
 #: File names inside a run's checkpoint folder.
 CHECKPOINT_FILE = "checkpoint.pkl"

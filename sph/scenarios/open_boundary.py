@@ -59,13 +59,13 @@ import numpy as np
 from numba import njit
 
 from reference.errors import InputError
-from sph.jump_diagnostics import uniform_stream_depth
-from sph.kernel import particle_mass
-from sph.particles import hydrostatic_density
-from sph.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW, tait_pressure
+from sph.engine.kernel import particle_mass
+from sph.engine.particles import hydrostatic_density
+from sph.engine.physics import BOUNDARY, FLUID, GAMMA, INACTIVE, INFLOW, OUTFLOW, tait_pressure
+from sph.measurement.jump_diagnostics import uniform_stream_depth
 
 if TYPE_CHECKING:
-    from sph.simulation import Simulation
+    from sph.engine.simulation import Simulation
 
 
 OUTLET_WINDOW = 4  # width of the outlet depth window in dx
@@ -361,10 +361,12 @@ class OpenBoundaries:
         of the outlet window's fluid particles (those in [x_out - 4 dx, x_out): velocities u
         [m/s], densities rho [kg/m^3], shape (k,)); 0 for an empty window.
 
-        The window's sums of :func:`sph.jump_diagnostics.column_fluxes`, written out here
+        The window's sums of :func:`sph.measurement.jump_diagnostics.column_fluxes`, written out
+        here
         (:func:`outlet_window`; that function's input checks cost as much again, every
         step): ``q = sum V u / w``, ``M = sum V (u^2 + p/rho) / w``, V = m/rho, p by the
-        solver's Tait equation; then :func:`sph.jump_diagnostics.uniform_stream_depth`. A
+        solver's Tait equation; then :func:`sph.measurement.jump_diagnostics.uniform_stream_depth`.
+        A
         window carrying no more than a critical stream's momentum (a surge passing, or water
         flowing back) gives the critical depth of its discharge.
         """

@@ -5,7 +5,7 @@ the bottom close to rho0 g H. c0 follows the Mach rule with the velocity scale s
 (the speed a disturbance of the free surface can reach).
 
 With dynamic boundary particles the hydrostatic lattice is the initial state. With repulsive
-walls (Monaghan & Kos 1999) it is not an equilibrium (:mod:`sph.settle`): the water is first
+walls (Monaghan & Kos 1999) it is not an equilibrium (:mod:`sph.engine.settle`): the water is first
 settled with velocity damping, for ``settle_time`` with the time constant ``settle_tau`` (both
 in units of sqrt(H/g)), and the test starts from that state at rest.
 """
@@ -19,13 +19,13 @@ from typing import Any
 import numpy as np
 
 from reference.errors import InputError
-from sph.particles import Particles, box_walls, fluid_block, repulsive_box
-from sph.physics import FLUID
-from sph.settle import settle
-from sph.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.particles import Particles, box_walls, fluid_block, repulsive_box
+from sph.engine.physics import FLUID
+from sph.engine.settle import settle
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
 
 # Settling of the repulsive-wall tank, in units of sqrt(H/g) (0.226 s for H = 0.5 m): tau of
-# about one unit damps the first sloshing mode near critically (sph.settle); 20 units let the
+# about one unit damps the first sloshing mode near critically (sph.engine.settle); 20 units let the
 # water find its stand-off from the walls (measured at dx = 0.05 m: the largest speed while
 # settling falls from 12 % of sqrt(gH) at 5 units to 1-3 % from 10 units on).
 SETTLE_TIME_REPULSIVE = 20.0

@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from sph.kernel import kernel_w
-from sph.neighbours import (
+from sph.engine.kernel import kernel_w
+from sph.engine.neighbours import (
     PAIR_BLOCK,
     cell_coords,
     nearest_image,
@@ -34,7 +34,7 @@ from sph.neighbours import (
     stencil_range,
     stencil_reach,
 )
-from sph.physics import BOUNDARY, GAMMA, is_water
+from sph.engine.physics import BOUNDARY, GAMMA, is_water
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -52,11 +52,11 @@ def extrapolate_wall_pressure(x: np.ndarray, y: np.ndarray, rho: np.ndarray, p: 
         Positions [m] (sorted by cell), densities [kg/m^3] and pressures [Pa] of all particles
         (the water values are read).
     kind : ndarray of int8, shape (n,)
-        Particle kinds (:mod:`sph.physics`).
+        Particle kinds (:mod:`sph.engine.physics`).
     h : float
         Smoothing length [m].
     kernel : int
-        Kernel kind (:mod:`sph.kernel`).
+        Kernel kind (:mod:`sph.engine.kernel`).
     gx, gy : float
         Body force per unit mass [m/s^2].
     rho0, b : float
@@ -64,7 +64,7 @@ def extrapolate_wall_pressure(x: np.ndarray, y: np.ndarray, rho: np.ndarray, p: 
     period_x : float
         Period of a periodic x direction [m] (0 = none).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours`.
+        The cell list of :mod:`sph.engine.neighbours`.
     p_wall, rho_wall : ndarray of float64, shape (n,)
         Written for BOUNDARY particles: the extrapolated pressure [Pa] (>= 0) and the density
         [kg/m^3] of that pressure; other entries are left unchanged.

@@ -1,6 +1,6 @@
 """Loop kernels of the kick-drift-kick step (Numba): in place, parallel, no temporaries.
 
-:meth:`sph.simulation.Simulation.run` used NumPy expressions for the kicks and the drift
+:meth:`sph.engine.simulation.Simulation.run` used NumPy expressions for the kicks and the drift
 (``p.u += half * ax`` and a masked drift); each made temporaries and ran on one thread, 6 %
 of a step at two threads. These kernels do the same arithmetic in the same order (results are
 bit-identical), one pass per stage, ``prange`` over particles (each i writes only its own
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from sph.physics import is_water
+from sph.engine.physics import is_water
 
 
 @njit(cache=True, parallel=True, error_model="numpy")

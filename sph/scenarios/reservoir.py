@@ -14,7 +14,8 @@ Garrote (2010, J. Hydraul. Res. 48 Extra Issue, 142-158)::
                              INACTIVE, parked outside the grid) and counted
 
 All walls are dynamic boundary particles (Crespo et al. 2007) in three layers
-(:func:`sph.walls.polyline_walls`): the back wall, the bed and the weir's upstream face are one
+(:func:`sph.engine.walls.polyline_walls`): the back wall, the bed and the weir's upstream face are
+one
 polyline, so the corners are filled; the gate is a second one. A plate three layers thick is
 a two-sided wall: the kernel support 2h = 2.6 dx does not reach through it. Their pressure is
 extrapolated from the fluid (Adami et al. 2012) by default: with the continuity density of
@@ -67,18 +68,18 @@ import numpy as np
 from reference.errors import InputError
 from reference.hydraulics import belanger, critical_depth
 from reference.measurement import first_rise, time_statistics
-from sph.checkpoint import advance, restore
-from sph.closures import closure_named
-from sph.jump_diagnostics import free_surface
-from sph.particles import Particles, fluid_block
-from sph.physics import FLUID, INACTIVE
-from sph.resources import ParticleEstimate, check_memory
-from sph.simulation import Callback, Domain, Scheme, Simulation
-from sph.walls import polyline_walls
+from sph.engine.closures import closure_named
+from sph.engine.particles import Particles, fluid_block
+from sph.engine.physics import FLUID, INACTIVE
+from sph.engine.resources import ParticleEstimate, check_memory
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.walls import polyline_walls
+from sph.io.checkpoint import advance, restore
+from sph.measurement.jump_diagnostics import free_surface
 
 if TYPE_CHECKING:
     from reference.scene import Case
-    from sph.checkpoint import Checkpointer
+    from sph.io.checkpoint import Checkpointer
 
 WALL_LAYERS = 3  # boundary layers (3 dx >= the support 2h = 2.6 dx)
 VISCOSITY_MODELS = ("artificial", "sps")
@@ -144,7 +145,7 @@ class ReservoirRelease:
         Health bound on |rho/rho0 - 1| (0.3, as the flume: single particles torn from a jet
         reach 10-20 % while the flow is sound).
     wall_pressure : str
-        "extrapolated" (Adami et al. 2012; :mod:`sph.wall_pressure`, the default) or
+        "extrapolated" (Adami et al. 2012; :mod:`sph.engine.wall_pressure`, the default) or
         "continuity" (the engine's dynamic boundary particles). With continuity walls the
         stream decelerates along the bed (measured at dx = 0.2 m: bottom-row speed 12 m/s at
         1 s, 4.6 m/s at 4 s; the water body reaches the weir only after 20 s); with
@@ -280,7 +281,7 @@ class ReservoirRelease:
         return cols * rows - WALL_LAYERS * (rows - under_gate)
 
     def scheme(self) -> Scheme:
-        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.closures`)."""
+        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.engine.closures`)."""
         terms = closure_named(self.viscosity, alpha=self.alpha, nu=self.nu).terms(0.0)
         return Scheme(dx=self.dx, c0=self.c0, alpha=terms.alpha, nu0=terms.nu0,
                       sps=terms.sps, delta=self.delta, mls_every=self.mls_every,
@@ -361,7 +362,7 @@ class ReservoirRelease:
 
 @dataclass
 class WeirOutlet:
-    """Removes the water that has passed the weir (a :class:`sph.simulation.StepBoundary`).
+    """Removes the water that has passed the weir (a :class:`sph.engine.simulation.StepBoundary`).
 
     A FLUID particle whose x exceeds ``x_remove`` (one spacing past the weir face) is set
     INACTIVE and parked at ``park`` (skipped by every pair loop, as the flume's pool is), and
@@ -681,7 +682,7 @@ def run_reservoir(release: ReservoirRelease, threads: int | None = None,
     progress : callable, optional
         progress(t, t_end, n_steps, wall_s) of :meth:`Simulation.run`.
     snapshots : callable, optional
-        A callback fn(sim) (e.g. :class:`sph.output.SnapshotWriter`) fired every output.
+        A callback fn(sim) (e.g. :class:`sph.io.output.SnapshotWriter`) fired every output.
     checkpoint : Checkpointer, optional
         Writes checkpoints on its schedules, on SIGINT/SIGTERM and at the end.
     resume : str or Path, optional
@@ -693,7 +694,7 @@ def run_reservoir(release: ReservoirRelease, threads: int | None = None,
 
     Raises
     ------
-    sph.simulation.SimulationError
+    sph.engine.simulation.SimulationError
         When the run fails its health check.
     """
     if resume is not None:

@@ -1,6 +1,6 @@
 """Dynamic boundary particles along an arbitrary open polyline (SI units, per unit depth).
 
-:func:`sph.particles.box_walls` continues the fluid lattice into straight walls; a
+:func:`sph.engine.particles.box_walls` continues the fluid lattice into straight walls; a
 corrugated bed (the source paper's 45-degree triangles) needs walls along any polyline.
 :func:`polyline_walls` lays ``layers`` rows of dynamic boundary particles (Crespo et al. 2007)
 behind the wall face, parallel to it:
@@ -38,8 +38,8 @@ from collections.abc import Callable
 import numpy as np
 
 from reference.errors import InputError
-from sph.particles import Particles, hydrostatic_density
-from sph.physics import BOUNDARY
+from sph.engine.particles import Particles, hydrostatic_density
+from sph.engine.physics import BOUNDARY
 
 _EPS_TURN = 1e-12  # |sin(turning angle)| below which a vertex counts as straight
 

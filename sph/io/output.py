@@ -9,9 +9,9 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from sph.atomic import atomic_path, atomic_write_text
-from sph.particles import Particles
-from sph.simulation import Simulation, SimulationError
+from sph.engine.particles import Particles
+from sph.engine.simulation import Simulation, SimulationError
+from sph.io.atomic import atomic_path, atomic_write_text
 
 
 def particle_mesh(p: Particles, pressure: np.ndarray | None = None) -> meshio.Mesh:
@@ -55,7 +55,7 @@ def write_failed_state(err: SimulationError, folder: str | Path) -> Path:
 class SnapshotWriter:
     """Writes ``<prefix>_NNNN.vtu`` files and a ``<prefix>.pvd`` time-series index.
 
-    Use as the ``fn`` of a :class:`sph.simulation.Callback`. Point data: velocity (3
+    Use as the ``fn`` of a :class:`sph.engine.simulation.Callback`. Point data: velocity (3
     components, w = 0), density, pressure, kind and id; points are (x, y, 0).
     """
 

@@ -1,7 +1,7 @@
 """Particle sets: fluid blocks and boundary walls on a lattice of spacing dx (SI, per unit depth).
 
-Mass and smoothing length always follow from dx (:func:`sph.kernel.particle_mass`,
-:func:`sph.kernel.smoothing_length`); never set them by hand (a known trap when refining).
+Mass and smoothing length always follow from dx (:func:`sph.engine.kernel.particle_mass`,
+:func:`sph.engine.kernel.smoothing_length`); never set them by hand (a known trap when refining).
 
 Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007) continue the fluid
 lattice into the walls: ``layers`` rows behind each wall face, corners filled, so a fluid
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reference.errors import InputError
-from sph.physics import BOUNDARY, FLUID, GAMMA, REPULSIVE
+from sph.engine.physics import BOUNDARY, FLUID, GAMMA, REPULSIVE
 
 
 @dataclass
@@ -32,7 +32,7 @@ class Particles:
     rho : ndarray, shape (n,)
         Densities [kg/m^3].
     kind : ndarray of int8, shape (n,)
-        FLUID (0), BOUNDARY (1) or REPULSIVE (2) (:mod:`sph.physics`).
+        FLUID (0), BOUNDARY (1) or REPULSIVE (2) (:mod:`sph.engine.physics`).
     ids : ndarray of int64, shape (n,)
         Stable particle ids (arrays are reordered by cell during a run).
     nx, ny : ndarray, shape (n,)
@@ -154,10 +154,10 @@ def repulsive_line(x0: float, y0: float, x1: float, y1: float, dx: float, rho0: 
                    spacing: float = 0.5, normal_side: int = +1) -> Particles:
     """Repulsive-force wall particles (Monaghan & Kos 1999) on the segment (x0, y0) -> (x1, y1).
 
-    Spacing ``spacing * dx`` (:func:`sph.repulsive.wall_line`, whose `normal_side` convention
+    Spacing ``spacing * dx`` (:func:`sph.engine.repulsive.wall_line`, whose `normal_side` convention
     applies: +1 puts the normal to the left of the direction of travel). Density rho0 (unused).
     """
-    from sph.repulsive import wall_line  # the force kernel's module builds its lines
+    from sph.engine.repulsive import wall_line  # the force kernel's module builds its lines
 
     x, y, nx, ny = wall_line(x0, y0, x1, y1, spacing * _check_dx(dx), normal_side=normal_side)
     n = x.shape[0]
@@ -169,11 +169,11 @@ def repulsive_polyline(points: np.ndarray, dx: float, rho0: float, spacing: floa
                        normal_side: int = +1) -> tuple[Particles, float]:
     """Repulsive-force wall particles along a polyline at one arc-length spacing.
 
-    :func:`sph.repulsive.wall_polyline` with the largest spacing ``spacing * dx``; returns
+    :func:`sph.engine.repulsive.wall_polyline` with the largest spacing ``spacing * dx``; returns
     the particles (density rho0, unused) and the spacing the line got [m], which the scheme's
     ``repulsive_spacing`` must be set to (over dx).
     """
-    from sph.repulsive import wall_polyline  # the force kernel's module builds its lines
+    from sph.engine.repulsive import wall_polyline  # the force kernel's module builds its lines
 
     x, y, nx, ny, db = wall_polyline(points, spacing * _check_dx(dx), normal_side=normal_side)
     n = x.shape[0]

@@ -8,7 +8,7 @@ convention ``(grad v)^{ab} = d v^a / d x^b`` (a: velocity component, b: derivati
 
 - velocity gradient (first-order SPH difference form)
   ``(grad v)_i^{ab} = sum_j (m_j/rho_j) (v_j^a - v_i^a) (grad_i W_ij)^b``,
-  with ``grad_i W_ij = (r_i - r_j) F(r_ij)`` (:func:`sph.kernel.grad_factor`);
+  with ``grad_i W_ij = (r_i - r_j) F(r_ij)`` (:func:`sph.engine.kernel.grad_factor`);
 - strain rate ``S^{ab} = ((grad v)^{ab} + (grad v)^{ba}) / 2``,
   ``|S| = sqrt(2 S^{ab} S^{ab})`` (summed over a, b);
 - Smagorinsky eddy viscosity ``nu_t = (Cs dx)^2 |S|`` [m^2/s], filter width = particle
@@ -35,16 +35,17 @@ velocity is zero (they are not moved), so no sub-particle motion is resolved the
 enter the sums as neighbours: with their (zero) velocity in a fluid particle's velocity
 gradient (the wall shear), and through the fluid particle's own ``tau_i`` in its source.
 
-The pair loops are those of :mod:`sph.physics` (arrays sorted by cell with
-:class:`sph.neighbours.NeighbourSearch`, ``prange`` over blocks of ``PAIR_BLOCK`` particles,
+The pair loops are those of :mod:`sph.engine.physics` (arrays sorted by cell with
+:class:`sph.engine.neighbours.NeighbourSearch`, ``prange`` over blocks of ``PAIR_BLOCK`` particles,
 nearest periodic image when ``period_x > 0``); each i writes only its own outputs. As there,
-each FLUID i first lists its neighbours without branches (:func:`sph.physics.find_neighbours`;
+each FLUID i first lists its neighbours without branches
+(:func:`sph.engine.physics.find_neighbours`;
 repulsive and parked particles are skipped, as by every pair loop), then gathers their state
 into contiguous rows and sums the pair terms over them with no branch, which LLVM vectorises
 (the Wendland kernel written out; the cubic spline through
-:func:`sph.kernel.grad_factor`). Stresses must be computed for all particles before the
+:func:`sph.engine.kernel.grad_factor`). Stresses must be computed for all particles before the
 source (:func:`add_sps_acceleration`) gathers them: by :func:`sps_stress`, or, as the
-solver does, from the velocity gradient that :func:`sph.physics.interactions` sums over its
+solver does, from the velocity gradient that :func:`sph.engine.physics.interactions` sums over its
 own neighbour list (`vgrad`) with :func:`sps_stress_from_gradient`, which saves one of the
 two neighbour searches (the SPS dam break about 1.3x faster; docs/sph.md).
 """
@@ -56,9 +57,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sph.kernel import FASTMATH
-from sph.neighbours import PAIR_BLOCK, cell_coords, nearest_image, stencil_reach
-from sph.physics import (
+from sph.engine.kernel import FASTMATH
+from sph.engine.neighbours import PAIR_BLOCK, cell_coords, nearest_image, stencil_reach
+from sph.engine.physics import (
     FLUID,
     N_ROWS,
     ROW_F,
@@ -105,7 +106,7 @@ def sps_stress_from_gradient(vgrad: np.ndarray, kind: np.ndarray, dx: float, cs:
                              ci: float, txx: np.ndarray, txy: np.ndarray, tyy: np.ndarray,
                              nu_t: np.ndarray) -> None:
     """:func:`sps_stress` from velocity gradients already summed (the `vgrad` output of
-    :func:`sph.physics.interactions`, shape (n, 4): du/dx, du/dy, dv/dx, dv/dy [1/s]).
+    :func:`sph.engine.physics.interactions`, shape (n, 4): du/dx, du/dy, dv/dx, dv/dy [1/s]).
 
     The same result as :func:`sps_stress` up to round-off, without its neighbour search
     (pointwise; outputs and parameters as there).
@@ -154,21 +155,22 @@ def sps_stress(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: 
     x, y, u, v, rho : ndarray of float64, shape (n,)
         Positions [m], velocities [m/s], densities [kg/m^3], sorted by cell.
     kind : ndarray of int8, shape (n,)
-        FLUID (0) or BOUNDARY (1) (or the other kinds of :mod:`sph.physics`: only FLUID
+        FLUID (0) or BOUNDARY (1) (or the other kinds of :mod:`sph.engine.physics`: only FLUID
         particles carry a stress; REPULSIVE and INACTIVE neighbours are skipped).
     mass, h : float
         Particle mass [kg/m] and smoothing length [m].
     kernel : int
-        Kernel kind (:mod:`sph.kernel`).
+        Kernel kind (:mod:`sph.engine.kernel`).
     dx : float
         Particle spacing [m], the filter width of the Smagorinsky model.
     cs, ci : float
         Smagorinsky constant (:data:`CS_SMAGORINSKY`) and the isotropic-part constant
         (:data:`CI_BLIN`) [-].
     period_x : float
-        Period [m] of a periodic x direction (0 = none); as in :func:`sph.physics.interactions`.
+        Period [m] of a periodic x direction (0 = none); as in
+        :func:`sph.engine.physics.interactions`.
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        The cell list of :mod:`sph.engine.neighbours` (any cell side: the stencil reaches
         ceil(2h / cell) cells to each side).
     txx, txy, tyy : ndarray of float64, shape (n,)
         Written: components of ``tau/rho`` [m^2/s^2] (module docstring); 0 for BOUNDARY.
@@ -176,14 +178,14 @@ def sps_stress(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray, rho: 
         Written: eddy viscosity ``(cs dx)^2 |S|`` [m^2/s]; 0 for BOUNDARY.
     work : ndarray of float64, shape (>= n, >= 7)
         Scratch: each particle's state packed in one row as in
-        :func:`sph.physics.interactions` (whose `work` may be passed).
+        :func:`sph.engine.physics.interactions` (whose `work` may be passed).
     """
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
     reach = stencil_reach(2.0 * h, cell)
     periodic = period_x > 0.0
     cap = list_capacity(cell_start, reach)
-    for i in prange(n):  # the layout of sph.physics.interactions' rows (no pressure term)
+    for i in prange(n):  # the layout of sph.engine.physics.interactions' rows (no pressure term)
         work[i, 0] = x[i]
         work[i, 1] = y[i]
         work[i, 2] = u[i]
@@ -230,11 +232,11 @@ def add_sps_acceleration(x: np.ndarray, y: np.ndarray, rho: np.ndarray, kind: np
     mass, h : float
         Particle mass [kg/m] and smoothing length [m].
     kernel : int
-        Kernel kind (:mod:`sph.kernel`).
+        Kernel kind (:mod:`sph.engine.kernel`).
     period_x : float
         Period [m] of a periodic x direction (0 = none).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        The cell list of :mod:`sph.engine.neighbours` (any cell side: the stencil reaches
         ceil(2h / cell) cells to each side).
     txx, txy, tyy : ndarray of float64, shape (n,)
         ``tau/rho`` [m^2/s^2] of every particle (:func:`sps_stress`; 0 for BOUNDARY).

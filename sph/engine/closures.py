@@ -67,7 +67,7 @@ CLOSURES = SPH_VISCOSITIES  # the names scene files use: "artificial", "sps", "e
 
 
 class ViscousTerms(NamedTuple):
-    """The viscous terms a closure sets in :class:`sph.simulation.Scheme`.
+    """The viscous terms a closure sets in :class:`sph.engine.simulation.Scheme`.
 
     Attributes
     ----------
@@ -76,7 +76,7 @@ class ViscousTerms(NamedTuple):
     nu0 : float
         Uniform laminar (or eddy) viscosity [m^2/s].
     sps : bool
-        Add the SPS stress (:mod:`sph.sps`).
+        Add the SPS stress (:mod:`sph.engine.sps`).
     mixing_length : bool
         Add a per-particle mixing-length eddy viscosity (:class:`MixingLengthField`).
     """
@@ -213,7 +213,7 @@ def column_depths(x: np.ndarray, rho: np.ndarray, kind: np.ndarray, mass: float,
     depth[:] = 0.0
     for i in range(x.shape[0]):
         k = kind[i]
-        if k == 0 or k == 3 or k == 4:  # FLUID, INFLOW, OUTFLOW (sph.physics)
+        if k == 0 or k == 3 or k == 4:  # FLUID, INFLOW, OUTFLOW (sph.engine.physics)
             c = int(math.floor((x[i] - x0) / width))
             if 0 <= c < m:
                 depth[c] += mass / rho[i]

@@ -42,7 +42,7 @@ Choices made here (not fixed by the papers):
   left the fluid domain; the solver's health check reports it.
 
 Only FLUID particles are pushed, only by REPULSIVE particles; the force is added to their
-accelerations in place. The pair loop is the one of :mod:`sph.physics` (particles sorted by
+accelerations in place. The pair loop is the one of :mod:`sph.engine.physics` (particles sorted by
 cell, ``prange`` over blocks of ``PAIR_BLOCK``, one contiguous j-range per stencil row,
 nearest periodic image in x when ``period_x > 0``).
 """
@@ -55,7 +55,7 @@ import numpy as np
 from numba import njit, prange
 
 from reference.errors import InputError
-from sph.neighbours import (
+from sph.engine.neighbours import (
     PAIR_BLOCK,
     cell_coords,
     nearest_image,
@@ -63,9 +63,9 @@ from sph.neighbours import (
     stencil_range,
     stencil_reach,
 )
-from sph.physics import FLUID
+from sph.engine.physics import FLUID
 
-REPULSIVE: int = 2  # particle kind of the repulsive wall particles (= sph.physics.REPULSIVE)
+REPULSIVE: int = 2  # particle kind of the repulsive wall particles (= sph.engine.physics.REPULSIVE)
 A_COEF = 0.01  # A = A_COEF c0^2 / h (Monaghan & Kos 1999; Monaghan 2005 sec. 5.13)
 Q_MIN = 1.0e-4  # floor of q = y/(2h) in q^(-1/2): R <= A / sqrt(Q_MIN) = 100 A
 
@@ -115,9 +115,9 @@ def repulsive_forces(x: np.ndarray, y: np.ndarray, kind: np.ndarray, bnx: np.nda
         Smoothing length [m] and speed of sound [m/s]; A = 0.01 c0^2 / h.
     period_x : float
         Period [m] of a periodic x direction (0 = none); the grid must then tile
-        [xmin, xmin + period_x) exactly with ncx >= 3 cells (as in :mod:`sph.physics`).
+        [xmin, xmin + period_x) exactly with ncx >= 3 cells (as in :mod:`sph.engine.physics`).
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        The cell list of :mod:`sph.engine.neighbours` (any cell side: the stencil reaches
         ceil(2h / cell) cells to each side).
     ax, ay : ndarray of float64, shape (n,)
         Accelerations [m/s^2]; sum_k n_k R(y) P(x) over REPULSIVE k with |r_a - r_k| < 2h is

@@ -3,9 +3,9 @@ vorticity, bed shear and wall forces (data only; no plotting).
 
 Inputs are plain arrays of one particle state, SI units, per unit width (2D): positions
 ``x, y`` [m], velocities ``u, v`` [m/s], densities ``rho`` [kg/m^3] (float64, shape (n,)),
-``kind`` (integer, shape (n,); only :data:`sph.physics.FLUID` particles count as water), the
+``kind`` (integer, shape (n,); only :data:`sph.engine.physics.FLUID` particles count as water), the
 particle ``mass`` [kg/m] (a scalar or shape (n,)), the spacing ``dx`` [m], the smoothing length
-``h`` [m] (default :func:`sph.kernel.smoothing_length` of ``dx``) and the bed ``bed_z``: a
+``h`` [m] (default :func:`sph.engine.kernel.smoothing_length` of ``dx``) and the bed ``bed_z``: a
 vectorised callable ``z = bed_z(x)`` of absolute elevation [m], a constant level [m], or a pair
 ``(xb, zb)`` of node arrays (piecewise linear, constant beyond the end nodes). Bad input raises
 :class:`reference.errors.InputError` naming the argument; a jump that is absent from
@@ -70,7 +70,7 @@ from reference.measurement import (
     time_statistics,
     valid_columns,
 )
-from sph.kernel import (
+from sph.engine.kernel import (
     _ALPHA_CUBIC,
     _ALPHA_WENDLAND,
     CUBIC_SPLINE,
@@ -79,8 +79,8 @@ from sph.kernel import (
     kernel_w,
     smoothing_length,
 )
-from sph.neighbours import CellGrid, NeighbourSearch
-from sph.physics import FLUID
+from sph.engine.neighbours import CellGrid, NeighbourSearch
+from sph.engine.physics import FLUID
 
 __all__ = [
     "DepthProfile",
@@ -243,7 +243,7 @@ def _surface_particles(x: NDArray[np.float64], y: NDArray[np.float64],
     ys = y[sel].copy()
     if min_neighbours <= 0 or xs.size == 0:
         return xs, ys
-    # a cell a hair above the radius: exact counts (sph.neighbours docstring, round-off)
+    # a cell a hair above the radius: exact counts (sph.engine.neighbours docstring, round-off)
     grid = CellGrid.covering(float(xs.min()), float(xs.max()), float(ys.min()),
                              float(ys.max()), radius * (1.0 + 1e-9))
     search = NeighbourSearch(grid, xs.size)
@@ -506,7 +506,7 @@ def column_fluxes(x: ArrayLike, u: ArrayLike, p: ArrayLike, rho: ArrayLike, kind
     With ``V_j = m_j / rho_j`` the sums discretise the column integrals:
 
     - ``volume_depth = sum V_j / w`` [m] (the clear-water depth of the column's fluid, from
-      the particles' volumes; :meth:`sph.flume.FlumeProbe.volume_depth` counts dx^2 each
+      the particles' volumes; :meth:`sph.scenarios.flume.FlumeProbe.volume_depth` counts dx^2 each
       and adds the bed level instead),
     - ``discharge q = sum V_j u_j / w`` [m^2/s],
     - ``momentum_u = sum V_j u_j^2 / w`` [m^3/s^2] (the flux of momentum carried by the flow),
@@ -698,7 +698,7 @@ def _vorticity_scatter(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarra
     """Add each particle's kernel terms to the grid nodes within 2h (serial: no write races).
 
     With ``d = r_j - r`` (particle minus node), ``V = vol_j``, ``W = W(|d|)`` and ``G =
-    grad_r W(r - r_j) = -d F`` (F = :func:`sph.kernel.grad_factor`), ``sums[k, i]`` receives
+    grad_r W(r - r_j) = -d F`` (F = :func:`sph.engine.kernel.grad_factor`), ``sums[k, i]`` receives
     ``[V W, V W d_x, V W d_y, V W u, V W v, V G_x, V G_y, V G_x d_x, V G_x d_y, V G_y d_x,
     V G_y d_y, V G_x u, V G_y u, V G_x v, V G_y v]``. ``xg``, ``yg`` increasing; ``sums``
     (ny, nx, 15) accumulates (zero it first).
@@ -793,7 +793,8 @@ def vorticity_grid(x: ArrayLike, y: ArrayLike, u: ArrayLike, v: ArrayLike, rho: 
 
     At a grid node ``r`` with the fluid neighbours ``j`` (``|r - r_j| < 2h``), volumes
     ``V_j = m_j / rho_j``, offsets ``d_j = r_j - r`` and ``G_j = grad_r W(r - r_j)`` (the kernel
-    of :mod:`sph.kernel`), each velocity component f has the first-order corrected SPH gradient
+    of :mod:`sph.engine.kernel`), each velocity component f has the first-order corrected SPH
+    gradient
 
         ``grad f = M^{-1} sum_j V_j G_j (f_j - fbar)``,  ``M = sum_j V_j G_j (d_j - dbar)^T``,
 
@@ -817,7 +818,7 @@ def vorticity_grid(x: ArrayLike, y: ArrayLike, u: ArrayLike, v: ArrayLike, rho: 
     xg, yg : array_like of float, shapes (nx,), (ny,)
         Grid coordinates [m], strictly increasing (need not be uniform).
     kernel : int, optional
-        :data:`sph.kernel.WENDLAND_C2` (default) or :data:`sph.kernel.CUBIC_SPLINE`.
+        :data:`sph.engine.kernel.WENDLAND_C2` (default) or :data:`sph.engine.kernel.CUBIC_SPLINE`.
     shepard_min : float, optional
         Nodes with ``sum_j V_j W < shepard_min`` are not in the water and get NaN. The
         default 0.5 is the value at a flat free surface: on a lattice the sum falls through 0.5
@@ -1079,7 +1080,7 @@ def surface_velocity(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike,
 
 
 def _grad_factors(kernel: int, r: NDArray[np.float64], h: float) -> NDArray[np.float64]:
-    """F(r) = (dW/dr) / r [1/m^4] of :func:`sph.kernel.grad_factor`, vectorised (0 at r = 0
+    """F(r) = (dW/dr) / r [1/m^4] of :func:`sph.engine.kernel.grad_factor`, vectorised (0 at r = 0
     and outside the support 2h)."""
     q = r / h
     if kernel == WENDLAND_C2:
@@ -1101,7 +1102,7 @@ def wall_force(fluid: dict[str, ArrayLike], wall: dict[str, ArrayLike], mass: fl
                ) -> tuple[float, float]:
     """Force [N/m] the wall particles exert on a set of fluid particles, by the solver's terms.
 
-    The pair terms of :func:`sph.physics.interactions` for a fluid particle i and a wall
+    The pair terms of :func:`sph.engine.physics.interactions` for a fluid particle i and a wall
     particle j within ``2h`` (``r_ij = r_i - r_j``, ``v_ij = v_i - v_j``, ``grad_i W_ij =
     r_ij F(r_ij)``, one mass m for all), summed over all such pairs::
 
@@ -1132,7 +1133,7 @@ def wall_force(fluid: dict[str, ArrayLike], wall: dict[str, ArrayLike], mass: fl
     wall_viscosity : float, optional
         Factor on the viscous terms of fluid-wall pairs (0: a free-slip wall).
     kernel : int, optional
-        :data:`sph.kernel.WENDLAND_C2` or :data:`sph.kernel.CUBIC_SPLINE`.
+        :data:`sph.engine.kernel.WENDLAND_C2` or :data:`sph.engine.kernel.CUBIC_SPLINE`.
 
     Returns
     -------

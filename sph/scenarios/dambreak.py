@@ -8,7 +8,7 @@ c0 follows the Mach-number rule c0 = 10 max|v| with max|v| the Ritter front spee
 2 sqrt(g 2a) of the column (the fastest the flow gets before it hits the wall).
 
 Walls are dynamic boundary particles, or repulsive walls (Monaghan & Kos 1999, paper eq. 20).
-The hydrostatic lattice column is not in equilibrium with repulsive walls (:mod:`sph.settle`:
+The hydrostatic lattice column is not in equilibrium with repulsive walls (:mod:`sph.engine.settle`:
 released as it is, its bottom rows are thrown up by a wall force ~6x their load), so with them
 the column is first settled at rest behind a repulsive gate at x = a, which is then removed:
 the release at t = 0 is that of a column at rest, as in the experiment.
@@ -24,22 +24,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from reference.errors import InputError
-from sph.checkpoint import advance, restore
-from sph.closures import closure_named
-from sph.particles import Particles, box_walls, fluid_block, repulsive_box, repulsive_line
-from sph.physics import FLUID
-from sph.resources import ParticleEstimate, check_memory
-from sph.settle import settle
-from sph.simulation import Callback, Domain, Scheme, Simulation
+from sph.engine.closures import closure_named
+from sph.engine.particles import Particles, box_walls, fluid_block, repulsive_box, repulsive_line
+from sph.engine.physics import FLUID
+from sph.engine.resources import ParticleEstimate, check_memory
+from sph.engine.settle import settle
+from sph.engine.simulation import Callback, Domain, Scheme, Simulation
+from sph.io.checkpoint import advance, restore
 
 if TYPE_CHECKING:
-    from sph.checkpoint import Checkpointer
+    from sph.io.checkpoint import Checkpointer
 
 TANK_LENGTH = 5.0  # in units of a
 VISCOSITY_MODELS = ("artificial", "sps")
 BOUNDARIES = ("dynamic", "repulsive")
 # Settling of the column behind the gate (repulsive walls), in units of sqrt(2a/g) (0.45 s for
-# a = 1 m): the damping time of the tank (sph.tank, one unit of sqrt(H/g) with H the water
+# a = 1 m): the damping time of the tank (sph.scenarios.tank, one unit of sqrt(H/g) with H the water
 # depth) and 6 units, enough to remove the start-up impulse of the walls (it decays as
 # exp(-t/tau)); the column need not be as quiet as the still-water test, it is released.
 SETTLE_TIME_REPULSIVE = 6.0
@@ -61,7 +61,7 @@ class DamBreak:
     t_end : float
         Simulated time [s]; default the time of Martin & Moyce's last point (T = 3.4).
     alpha, delta, cfl, kernel, h_over_dx
-        Scheme settings (:class:`sph.simulation.Scheme`).
+        Scheme settings (:class:`sph.engine.simulation.Scheme`).
     viscosity : str
         "artificial" (Monaghan, coefficient ``alpha``) or "sps" (laminar water viscosity
         1e-6 m^2/s plus the SPS closure of Dalrymple & Rogers 2006, no artificial viscosity).
@@ -74,7 +74,7 @@ class DamBreak:
     settle_time, settle_tau : float
         Settling time and damping time constant with repulsive walls [units of sqrt(2a/g)].
     mls_every : int
-        MLS density filter (paper eqs. 13-18, :mod:`sph.mls`) every this many steps; 0: off.
+        MLS density filter (paper eqs. 13-18, :mod:`sph.engine.mls`) every this many steps; 0: off.
     """
 
     a: float = 1.0
@@ -126,7 +126,7 @@ class DamBreak:
         return self.t_end if self.t_end is not None else 3.4 * math.sqrt(self.a / (2 * self.g))
 
     def scheme(self) -> Scheme:
-        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.closures`)."""
+        """The WCSPH scheme of this scene (its viscous terms from :mod:`sph.engine.closures`)."""
         terms = closure_named(self.viscosity, alpha=self.alpha, nu=NU_WATER).terms(0.0)
         return Scheme(dx=self.dx, c0=self.c0, h_over_dx=self.h_over_dx, kernel=self.kernel,
                       alpha=terms.alpha, nu0=terms.nu0, sps=terms.sps,
@@ -198,7 +198,7 @@ class DamBreak:
         """The state released at t = 0 and the wall time of settling [s] (0: none).
 
         Dynamic walls: :meth:`build`. Repulsive walls: the column settled behind the gate
-        (:func:`sph.settle.settle`), the gate then removed.
+        (:func:`sph.engine.settle.settle`), the gate then removed.
         """
         if self.boundary == "dynamic":
             return *self.build(), 0.0

@@ -12,20 +12,21 @@ Formulation of the source paper (Syamsuri & Bhimadi, eqs. 5-10), per unit depth,
 - optional laminar viscosity (Lo & Shao 2002, the form of DualSPHysics):
   d v_i/dt += sum_j m_j 4 nu_ij r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij,
   nu_ij = nu0, or the mean (nu_i + nu_j) / 2 of per-particle viscosities (an eddy viscosity
-  that varies in space, :mod:`sph.closures`); across a fluid-wall pair nu_ij = nu_i
+  that varies in space, :mod:`sph.engine.closures`); across a fluid-wall pair nu_ij = nu_i
 - optional density diffusion (Molteni & Colagrossi 2009), delta-SPH:
   d rho_i/dt += delta h c0 sum_j 2 (rho_j - rho_i) r_ji . grad_i W_ij / (r_ij^2 + eta^2) m_j/rho_j
   (r_ji = r_j - r_i: diffusive, a denser neighbour raises rho_i), or the form of Fourtakas
   et al. (2019) with the hydrostatic part of rho_j - rho_i taken off (first order in p/B);
   fluid-wall pairs optionally left out (``wall_delta``)
 
-The pair loop follows :mod:`sph.neighbours`: particles sorted by cell, each particle i
+The pair loop follows :mod:`sph.engine.neighbours`: particles sorted by cell, each particle i
 gathers over the cell stencil (one contiguous range of j per stencil row) and writes
 only its own outputs, so ``prange`` over blocks of i has no write races. Boundary particles
 (kind 1, dynamic boundary of Crespo et al. 2007) take part in the sums of their fluid
 neighbours and evolve their density from those, but are not moved; pairs of two boundary
 particles are skipped (v_ij = 0 between them, so only density diffusion between wall particles
-would act; DualSPHysics does the same). Repulsive wall particles (kind 2, :mod:`sph.repulsive`)
+would act; DualSPHysics does the same). Repulsive wall particles (kind 2,
+:mod:`sph.engine.repulsive`)
 are skipped here; their force is added separately.
 """
 
@@ -36,8 +37,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sph.kernel import _ALPHA_WENDLAND, FASTMATH, WENDLAND_C2, grad_factor, kernel_w
-from sph.neighbours import (
+from sph.engine.kernel import _ALPHA_WENDLAND, FASTMATH, WENDLAND_C2, grad_factor, kernel_w
+from sph.engine.neighbours import (
     PAIR_BLOCK,
     cell_coords,
     nearest_image,
@@ -48,7 +49,7 @@ from sph.neighbours import (
 
 FLUID = 0
 BOUNDARY = 1
-REPULSIVE = 2  # wall particles of sph.repulsive: they only push, and take no part in the sums
+REPULSIVE = 2  # wall particles of sph.engine.repulsive: they only push, take no part in the sums
 INFLOW = 3  # open-boundary buffer particles: neighbours like fluid, velocity imposed (not moved
 OUTFLOW = 4  # by their acceleration, which is written as zero, like a boundary particle's)
 INACTIVE = 5  # parked particles of the recycling pool: skipped entirely
@@ -185,7 +186,7 @@ def wendland_pair_sums(buf: np.ndarray, m: int, fluid: bool, rhoi: float, pri: f
 
     The same terms as the general loop, with the kernel written out: inside the support
     (every listed neighbour, r < 2h) grad_i W = r_ij F, F = -5 alpha_D t^3 / h^4 and
-    W = alpha_D t^4 (2q + 1) / h^2, t = 1 - q/2 (:mod:`sph.kernel`). At r = 0 (two particles
+    W = alpha_D t^4 (2q + 1) / h^2, t = 1 - q/2 (:mod:`sph.engine.kernel`). At r = 0 (two particles
     at one point) F is its finite limit instead of 0, but every term it enters is multiplied
     by r_ij or |r_ij|^2 = 0 there, so the sums are the same. The laminar term takes each
     pair's viscosity from row ``ROW_NU`` (:func:`gather_neighbours`).
@@ -267,7 +268,7 @@ def _row_max(buf: np.ndarray, row: int, m: int) -> float:
 @njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def pair_grad_factors(buf: np.ndarray, m: int, kernel: int, h: float) -> None:
     """Row ``ROW_F`` of `buf` := F(r_ij) [1/m^4] of each gathered neighbour (rows 0, 1: rx,
-    ry; grad_i W_ij = r_ij F, :func:`sph.kernel.grad_factor`; every listed j has r < 2h).
+    ry; grad_i W_ij = r_ij F, :func:`sph.engine.kernel.grad_factor`; every listed j has r < 2h).
 
     The Wendland C2 factor is written out, ``F = -5 alpha_D t^3 / h^4``, t = 1 - q/2, so the
     loop vectorises; at r = 0 it is the finite limit instead of 0, which every sum using it
@@ -373,7 +374,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     mass, h : float
         Particle mass [kg/m] and smoothing length [m].
     kernel : int
-        Kernel kind (:mod:`sph.kernel`).
+        Kernel kind (:mod:`sph.engine.kernel`).
     c0, alpha, delta, eps_xsph : float
         Speed of sound [m/s], artificial viscosity, density diffusion (0 = off) and XSPH
         coefficients.
@@ -388,7 +389,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     gx, gy : float
         Body force per unit mass (gravity, or a driving force) [m/s^2].
     cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.neighbours` (any cell side: the stencil reaches
+        The cell list of :mod:`sph.engine.neighbours` (any cell side: the stencil reaches
         ceil(2h / cell) cells to each side).
     drho, ax, ay : ndarray, shape (n,)
         Written: d rho/dt [kg/m^3/s], acceleration [m/s^2] (zero for boundary particles).
@@ -419,10 +420,10 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     vgrad : ndarray of float64, shape (n, 4), optional
         Written if given: the velocity gradient du/dx, du/dy, dv/dx, dv/dy [1/s] of each
         FLUID particle over the same neighbours (:func:`velocity_gradient`; 0 for the other
-        kinds), for the SPS closure (:func:`sph.sps.stress_from_gradient`), which then needs
+        kinds), for the SPS closure (:func:`sph.engine.sps.stress_from_gradient`), which then needs
         no neighbour search of its own.
     nu_p : ndarray of float64, shape (n,), optional
-        Per-particle kinematic viscosity [m^2/s] (laminar plus eddy, :mod:`sph.closures`),
+        Per-particle kinematic viscosity [m^2/s] (laminar plus eddy, :mod:`sph.engine.closures`),
         used instead of `nu0`: nu_ij = (nu_i + nu_j) / 2 between water particles, nu_i across
         a fluid-wall pair (times `wall_visc`).
     """

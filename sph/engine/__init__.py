@@ -1,0 +1,2 @@
+"""The SPH engine: kernel, neighbour search, pair physics, closures, walls, integrator and the
+simulation loop."""

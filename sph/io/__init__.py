@@ -1,0 +1,1 @@
+"""Files: atomic writes, VTU snapshots, checkpoints and resume."""

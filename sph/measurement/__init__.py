@@ -1,0 +1,1 @@
+"""Measuring an SPH jump from particle states, and when a flume run has converged."""
