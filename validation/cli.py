@@ -443,7 +443,7 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
     from sph.io.output import SnapshotWriter
     from sph.scenarios.dambreak import DamBreak, run_dambreak
     from validation.run_scene import solver_error
-    from validation.sph_suite import front_error
+    from validation.suites.sph_engine import front_error
 
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")

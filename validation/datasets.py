@@ -68,7 +68,7 @@ def corrugated_bed_findings(data_dir: Path = DATA_DIR) -> Dataset:
     state them ("-20 (conjugate depth)", "about -35", "'appreciably smaller'");
     ``F1_min``, ``F1_max``, ``n_tests`` are floats (NaN where not given); ``status`` says
     whether a row is from the study's abstract or a later paper's summary ("secondary").
-    :func:`validation.corrugated_suite.published_ranges` reads the numbers out of the text.
+    :func:`validation.suites.corrugated.published_ranges` reads the numbers out of the text.
     """
     path = data_dir / CORRUGATED_FINDINGS
     if not path.is_file():

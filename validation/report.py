@@ -38,11 +38,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from sph.io.atomic import atomic_open, atomic_savefig, atomic_write_text  # noqa: E402
-from validation import accuracy_suite, froude_suite, sph_suite  # noqa: E402
-from validation import stability_suite as stability  # noqa: E402
-from validation import swe1d_suite as suite  # noqa: E402
 from validation.datasets import DATA_DIR  # noqa: E402
 from validation.defaults import FLUME_VISCOSITY, PAPER_CONFIGURATION  # noqa: E402
+from validation.suites import accuracy as accuracy_suite  # noqa: E402
+from validation.suites import froude as froude_suite  # noqa: E402
+from validation.suites import sph_engine as sph_suite  # noqa: E402
+from validation.suites import stability  # noqa: E402
+from validation.suites import swe1d as suite  # noqa: E402
 
 SUITES = ("quick", "full")
 ROOT = Path(__file__).resolve().parent.parent
@@ -130,7 +132,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
         progress(t, t_end, n_steps, wall_s) of :meth:`sph.engine.simulation.Simulation.run`.
     fields : bool
         Also the vorticity: the high-vorticity area over the window and the final field
-        (``fields``, :class:`validation.corrugated_suite.VorticityProbe`), so that the
+        (``fields``, :class:`validation.suites.corrugated.VorticityProbe`), so that the
         corrugated-bed suite reuses this run as its smooth bed.
 
     Returns
@@ -163,7 +165,7 @@ def sph_default(particles_per_y1: float = 5.0, t_end: float = 3.0, average: floa
     t0 = time.perf_counter()
     probe, kw = None, {}
     if fields:
-        from validation.corrugated_suite import vorticity_probe
+        from validation.suites.corrugated import vorticity_probe
 
         probe, kw = vorticity_probe(flume, t_end, average)
     try:
@@ -232,10 +234,10 @@ def compare_default(sph: dict[str, Any]) -> dict[str, Any]:
 
 
 def lopez(dx: float, t_end: float, log: bool = False) -> dict[str, Any]:
-    """The Lopez et al. (2010) reservoir release (:func:`validation.lopez_suite.lopez_suite`)
+    """The Lopez et al. (2010) reservoir release (:func:`validation.suites.lopez.lopez_suite`)
     at spacing ``dx`` [m] to ``t_end`` [s]; its progress is logged where the suite takes a
     ``progress`` callback."""
-    from validation.lopez_suite import lopez_suite
+    from validation.suites.lopez import lopez_suite
 
     kw: dict[str, Any] = {"dx": dx, "t_end": t_end}
     if "progress" in inspect.signature(lopez_suite).parameters:
@@ -247,22 +249,22 @@ def lopez_quick() -> dict[str, float]:
     """The quick report's Lopez settings: the suite's own quick spacing, 10 s of the 20 s
     (measured: the 20 s at that spacing cost 140 s of CPU on one thread, over the ~2 min a
     quick suite may take)."""
-    from validation.lopez_suite import QUICK_DX
+    from validation.suites.lopez import QUICK_DX
 
     return {"dx": QUICK_DX, "t_end": 10.0}
 
 
 def corrugated_settings(suite_name: str) -> dict[str, Any]:
-    """The corrugated-bed suite's parameters (:data:`validation.corrugated_suite.SETTINGS`)."""
-    from validation.corrugated_suite import SETTINGS
+    """The corrugated-bed suite's parameters (:data:`validation.suites.corrugated.SETTINGS`)."""
+    from validation.suites.corrugated import SETTINGS
 
     return dict(SETTINGS[suite_name])
 
 
 def corrugated_run(params: dict[str, Any], smooth: dict[str, Any], log: bool) -> dict[str, Any]:
-    """The corrugated-bed suite (:func:`validation.corrugated_suite.corrugated_suite`) with
+    """The corrugated-bed suite (:func:`validation.suites.corrugated.corrugated_suite`) with
     ``smooth`` (the ``sph_default`` result) as its smooth bed where the settings match."""
-    from validation.corrugated_suite import corrugated_suite
+    from validation.suites.corrugated import corrugated_suite
 
     return corrugated_suite(**{k: v for k, v in params.items() if k != "needs"}, smooth=smooth,
                             progress=lambda label: _SimLog(label, log),
@@ -271,8 +273,8 @@ def corrugated_run(params: dict[str, Any], smooth: dict[str, Any], log: bool) ->
 
 def paper_run(corrugated: dict[str, Any], log: bool) -> dict[str, Any]:
     """The four beds in the source paper's configuration beside the corrugated suite's
-    (:func:`validation.paper_suite.paper_configuration_suite`)."""
-    from validation.paper_suite import paper_configuration_suite
+    (:func:`validation.suites.paper.paper_configuration_suite`)."""
+    from validation.suites.paper import paper_configuration_suite
 
     return paper_configuration_suite(corrugated,
                                      progress=lambda label: _SimLog(label, log),
@@ -280,13 +282,13 @@ def paper_run(corrugated: dict[str, Any], log: bool) -> dict[str, Any]:
 
 
 def _paper_html(result: dict[str, Any]) -> list[str]:
-    from validation.paper_suite import html_section
+    from validation.suites.paper import html_section
 
     return html_section(result)
 
 
 def _corrugated_html(result: dict[str, Any], charts: dict[str, Path]) -> list[str]:
-    from validation.corrugated_suite import html_section
+    from validation.suites.corrugated import html_section
 
     return html_section(result, charts)
 
@@ -356,21 +358,21 @@ def suite_plan(suite_name: str = "quick", log: bool = False) -> list[Suite]:
         Suite("compare_default", {"scene": SPH_DEFAULT_SCENE.name},
               lambda p, done: compare_default(done["sph_default"]), needs=("sph_default",),
               compiled_1d=True),
-        # suite 1: SPH and 1D over F1 = 2-8; its F1 = 4 point is sph_default's (not rerun)
+        # the Froude suite: SPH and 1D over F1 = 2-8; its F1 = 4 point is sph_default's (not rerun)
         Suite("froude_sph", froude_suite.FROUDE_SUITE[suite_name],
               lambda p, done: froude_suite.froude_suite(
                   **{k: v for k, v in p.items() if k != "needs"},
                   sph_default=done["sph_default"],
                   progress=lambda label: _SimLog(label, log)),
               needs=("sph_default",), compiled_1d=True),
-        # suite 4: error against wall time (SPH resolutions, 1D cells, Clawpack if installed)
+        # the accuracy suite: error against wall time (SPH resolutions, 1D cells, Clawpack)
         Suite("accuracy_speed", accuracy_suite.ACCURACY_SUITE[suite_name],
               lambda p, done: accuracy_suite.accuracy_suite(
                   **{k: v for k, v in p.items() if k != "needs"},
                   sph_default=done["sph_default"],
                   progress=lambda label: _SimLog(label, log)),
               needs=("sph_default",), compiled_1d=True),
-        # suite 3: the four beds; the smooth bed is sph_default's where the settings match
+        # the corrugated suite: the four beds; the smooth bed is sph_default's where settings match
         Suite("corrugated", corrugated_settings(suite_name),
               lambda p, done: corrugated_run(p, done["sph_default"], log),
               needs=("sph_default",)),
@@ -796,7 +798,7 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
             title=f"SPH default case ({sd['scene']}, {sd['particles_per_y1']:g} particles per "
                   f"y1, {sd['viscosity']} viscosity): y2 {_pct(s['y2_rel_error'], 1)} vs "
                   "Belanger of the measured inflow")
-    from validation.lopez_suite import plot_lopez
+    from validation.suites.lopez import plot_lopez
 
     for p in plot_lopez(data["lopez"], out):
         charts[p.stem] = p
@@ -806,14 +808,14 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
     if "accuracy_speed" in data:
         charts["accuracy_speed"] = accuracy_suite.plot_accuracy(data["accuracy_speed"],
                                                                 out / "accuracy_speed.png")
-    if "corrugated" in data:  # suite 3: corrugated.csv, corrugated_claims.csv and 4 charts
-        from validation.corrugated_suite import write_outputs
+    if "corrugated" in data:  # corrugated.csv, corrugated_claims.csv and 4 charts
+        from validation.suites.corrugated import write_outputs
 
         more, corrugated_charts = write_outputs(data["corrugated"], out, _write_csv)
         paths += more
         charts.update(corrugated_charts)
     if "paper_configuration" in data:  # paper_configuration.csv and its claims
-        from validation.paper_suite import write_outputs as paper_outputs
+        from validation.suites.paper import write_outputs as paper_outputs
 
         paths += paper_outputs(data["paper_configuration"], out, _write_csv)
     if "sph_dambreak" in data:
@@ -1277,12 +1279,12 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
     for name, mod in (("froude_sph", froude_suite), ("accuracy_speed", accuracy_suite)):
         if name in data:  # suites 1 and 4
             add(*mod.headline(data[name]))
-    if "corrugated" in data:  # suite 3
-        from validation.corrugated_suite import markdown_line
+    if "corrugated" in data:
+        from validation.suites.corrugated import markdown_line
 
         add(*markdown_line(data["corrugated"]))
     if "paper_configuration" in data:
-        from validation.paper_suite import markdown_line as paper_line
+        from validation.suites.paper import markdown_line as paper_line
 
         add(*paper_line(data["paper_configuration"]))
 

@@ -281,7 +281,7 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
     x_toe with ``_std``, averaged over the steady part; mass balance; costs) plus ``table``:
     ``[{t, y1, v1, F1, x_front, y2, y2_belanger}, ...]`` at 5, 10, 15, 20 s. With ``out_dir``
     also ``series.csv``, ``surfaces.csv``, ``table.csv``, VTU snapshots every
-    ``output_every`` (``particles.pvd``) and the PNGs of :func:`validation.lopez_suite.plot_lopez`.
+    ``output_every`` (``particles.pvd``) and the PNGs of :func:`validation.suites.lopez.plot_lopez`.
     """
     from sph.engine.simulation import SimulationError
     from sph.io.output import SnapshotWriter
@@ -309,7 +309,7 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
 
 
 def _write_reservoir_files(out: Path, res: Any) -> None:
-    from validation.lopez_suite import plot_lopez, suite_data
+    from validation.suites.lopez import plot_lopez, suite_data
 
     out.mkdir(parents=True, exist_ok=True)
 

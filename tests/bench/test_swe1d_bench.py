@@ -16,7 +16,7 @@ import pytest
 
 from reference.hydraulics import belanger, velocity_from_froude
 from reference.swe1d import Boundary, Grid, Numerics, run
-from validation.swe1d_suite import ramp_state
+from validation.suites.swe1d import ramp_state
 
 Y1, F1, LENGTH, CELLS = 0.1, 4.0, 10.0, 400
 

@@ -22,8 +22,8 @@ from typing import Any
 import pytest
 
 from validation import report as rp
-from validation import stability_suite as stability
 from validation.cli import main
+from validation.suites import stability
 
 # the suites run at their quick parameters: no size parameter, a few seconds in all (the 1D
 # default case and lake at rest, the comparison, which reads sph_default and runs the 1D model

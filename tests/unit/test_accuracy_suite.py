@@ -1,4 +1,4 @@
-"""Suite 4 of the report (validation.accuracy_suite): SPH rows from (fake) flume results, the
+"""Suite 4 of the report (validation.suites.accuracy): SPH rows from (fake) flume results, the
 1D ladder, the chart's data with missing peers, and the plan."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import math
 import pytest
 
 from reference.hydraulics import belanger
-from validation import accuracy_suite as acc
 from validation import report as rp
+from validation.suites import accuracy as acc
 
 BEL = belanger(0.1, 4.0 * math.sqrt(9.81 * 0.1))
 

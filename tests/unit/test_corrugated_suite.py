@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from reference.errors import InputError
-from validation import corrugated_suite as cs
 from validation.datasets import Dataset, corrugated_bed_findings
 from validation.report import _write_csv, json_ready, suite_plan
+from validation.suites import corrugated as cs
 
 # --- changes and verdicts --------------------------------------------------------------------
 

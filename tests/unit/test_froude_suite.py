@@ -1,4 +1,4 @@
-"""Suite 1 of the report (validation.froude_suite): the scene per F1, the rows and their
+"""Suite 1 of the report (validation.suites.froude): the scene per F1, the rows and their
 errors, the reuse of the SPH default case, the chart's data and the plan. Fake SPH results:
 no SPH run here."""
 
@@ -10,8 +10,8 @@ import pytest
 
 from reference.errors import InputError
 from reference.hydraulics import belanger
-from validation import froude_suite as fs
 from validation import report as rp
+from validation.suites import froude as fs
 
 G = 9.81
 
@@ -153,7 +153,7 @@ def test_plan_quick_and_full():
 
 def test_report_runs_both_suites_from_the_plan(monkeypatch):
     """The plan's wiring (parameters, needs, the reuse of sph_default) with fake runners."""
-    from validation import accuracy_suite as acc
+    from validation.suites import accuracy as acc
 
     ran = []
 

@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 from test_corrugated_suite import _fake_bed, _fake_result
 
-from validation import corrugated_suite as cs
-from validation import paper_suite as ps
 from validation.defaults import PAPER_CONFIGURATION
 from validation.report import _write_csv, suite_plan
+from validation.suites import corrugated as cs
+from validation.suites import paper as ps
 
 # the paper's configuration on fake beds: y2 / rise / E_L/E1 per bed
 PAPER_BEDS = {"smooth": (0.50, 2.0, 0.40), "triangular": (0.35, 0.5, 0.55),

@@ -305,7 +305,7 @@ def test_hjump_run_reservoir_scene(tmp_path, capsys):
 
 
 def test_compare_table1_errors():
-    from validation.lopez_suite import compare_table1, paper_table
+    from validation.suites.lopez import compare_table1, paper_table
 
     ref = paper_table()
     assert ref["t"] == [5.0, 10.0, 15.0, 20.0] and ref["y2_sph2"][1] == 3.53

@@ -13,7 +13,9 @@ import validation.run_scene as rs
 from reference.errors import InputError, SolverError
 from reference.scene import load_case
 from sph.engine.simulation import SimulationError
-from validation import corrugated_suite, froude_suite, report
+from validation import report
+from validation.suites import corrugated as corrugated_suite
+from validation.suites import froude as froude_suite
 
 SCENES = Path(__file__).resolve().parents[2] / "data" / "scenes"
 

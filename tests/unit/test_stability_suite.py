@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sph.engine.kernel import WENDLAND_C2, lattice_density_ratio, wendland_w
-from validation import stability_suite as ss
+from validation.suites import stability as ss
 
 
 def _lattice(n: int, dx: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

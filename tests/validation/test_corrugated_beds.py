@@ -37,7 +37,7 @@ import math
 
 import pytest
 
-from validation import corrugated_suite as cs
+from validation.suites import corrugated as cs
 
 pytestmark = pytest.mark.slow
 

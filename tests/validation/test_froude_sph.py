@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import pytest
 
-from validation.froude_suite import run_sph_point
+from validation.suites.froude import run_sph_point
 
 pytestmark = pytest.mark.slow
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from validation import swe1d_suite as suite
+from validation.suites import swe1d as suite
 
 
 def test_measured_toe_inside_the_model_band_of_the_manning_range():

@@ -1,6 +1,6 @@
 """The source paper's validation case: the Lopez et al. (2010) reservoir release (slow).
 
-data/scenes/lopez2010.toml run to 20 s (sph.scenarios.reservoir, validation.lopez_suite) and
+data/scenes/lopez2010.toml run to 20 s (sph.scenarios.reservoir, validation.suites.lopez) and
 compared
 with the source paper's Table 1 (data/lopez2010_table1.csv). Tolerances come from the paper's
 own scatter: once its jump is steady (t >= 10 s, its Fig. 4), its SPH2 y2 lies -4.1 %, +0.3 %
@@ -21,7 +21,7 @@ import math
 
 import pytest
 
-from validation.lopez_suite import lopez_suite
+from validation.suites.lopez import lopez_suite
 
 pytestmark = pytest.mark.slow
 DX = 0.2  # m, the paper's spacing

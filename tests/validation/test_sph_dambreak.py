@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from validation import sph_suite
+from validation.suites import sph_engine as sph_suite
 
 
 def test_dambreak_front_against_martin_moyce():

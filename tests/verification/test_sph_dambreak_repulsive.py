@@ -7,7 +7,7 @@ import pytest
 from reference.errors import InputError
 from sph.engine.physics import FLUID, REPULSIVE
 from sph.scenarios.dambreak import DamBreak, run_dambreak
-from validation.sph_suite import front_error
+from validation.suites.sph_engine import front_error
 
 
 def test_repulsive_dambreak_front_against_martin_moyce():

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from validation import swe1d_suite as suite
+from validation.suites import swe1d as suite
 
 
 def test_lake_at_rest_over_sinusoidal_bed_to_round_off():

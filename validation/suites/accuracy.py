@@ -1,4 +1,4 @@
-"""Suite 4 of the report: accuracy against speed on the default jump (smooth bed, y1 = 0.1 m,
+"""The report's accuracy suite: accuracy against speed on the default jump (smooth bed, y1 = 0.1 m,
 F1 = 4).
 
 - SPH: the flume of data/scenes/smooth_f4.toml (the eddy-viscosity closure, the tailgate holding
@@ -57,7 +57,7 @@ def _abs_or_none(v: float | None) -> float | None:
 
 def sph_row(sd: Mapping[str, Any], source: str = "ran") -> dict[str, Any]:
     """One SPH point as a row (a report ``sph_default`` or a
-    :func:`validation.froude_suite.run_sph_point` result at F1 = 4).
+    :func:`validation.suites.froude.run_sph_point` result at F1 = 4).
 
     Returns
     -------
@@ -172,7 +172,7 @@ def accuracy_suite(particles_per_y1: Sequence[float], t_end: float, average: flo
                    sph_default: Mapping[str, Any] | None = None, threads: int | None = None,
                    progress: Callable[[str], Callable[..., None] | None] | None = None,
                    run_sph: Callable[..., dict[str, Any]] | None = None) -> dict[str, Any]:
-    """Suite 4: error against wall time for SPH, the 1D model and the installed peers.
+    """The accuracy suite: error against wall time for SPH, the 1D model and the installed peers.
 
     Parameters
     ----------
@@ -190,7 +190,7 @@ def accuracy_suite(particles_per_y1: Sequence[float], t_end: float, average: flo
         progress(label) -> a progress callback for that SPH run.
     run_sph : callable, optional
         run_sph(F1, particles_per_y1, t_end, average, threads=, progress=) (default
-        :func:`validation.froude_suite.run_sph_point`; a fake in the unit tests).
+        :func:`validation.suites.froude.run_sph_point`; a fake in the unit tests).
 
     Returns
     -------
@@ -200,7 +200,7 @@ def accuracy_suite(particles_per_y1: Sequence[float], t_end: float, average: flo
         ``total_wall_time_s``.
     """
     if run_sph is None:
-        from validation.froude_suite import run_sph_point as run_sph
+        from validation.suites.froude import run_sph_point as run_sph
     t0 = time.perf_counter()
     rows = []
     reuse = (sph_default.get("particles_per_y1") if sph_default is not None

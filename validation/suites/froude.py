@@ -1,4 +1,4 @@
-"""Suite 1 of the report: the smooth bed at F1 = 2-8, SPH and the 1D model against Belanger.
+"""The report's Froude suite: the smooth bed at F1 = 2-8, SPH and the 1D model against Belanger.
 
 Each point is data/scenes/smooth_f4.toml (y1 = 0.1 m, the tailgate holding the toe at 1 m)
 with the inflow velocity set for the point's F1 (:func:`froude_case`), run with
@@ -267,7 +267,7 @@ def froude_suite(froudes: Sequence[float], particles_per_y1: float,
                  run_sph: Callable[..., dict[str, Any]] | None = None,
                  run_swe1d: Callable[[float], dict[str, Any]] | None = None
                  ) -> dict[str, Any]:
-    """Suite 1: SPH and the 1D model against Belanger over F1.
+    """The Froude suite: SPH and the 1D model against Belanger over F1.
 
     Parameters
     ----------

@@ -7,8 +7,8 @@ configuration at the corrugated suite's settings (resolution, time, window, cont
 start) and sets them beside the corrugated suite's own runs (dynamic walls, the mixing-length
 closure): per bed and configuration the required tailwater, y2, the rise length, E_L/E1,
 eps, the mean toe against its target and the wall time, and each configuration's verdicts
-against the laboratory findings (:func:`validation.corrugated_suite.claim_rows`) and the
-paper's own claims: the sinusoidal bed dissipates most (:func:`validation.corrugated_suite.
+against the laboratory findings (:func:`validation.suites.corrugated.claim_rows`) and the
+paper's own claims: the sinusoidal bed dissipates most (:func:`validation.suites.corrugated.
 paper_claims`) and by about 22 % more than the smooth bed for F1 < 5 (its Fig. 6 and text;
 read with the +-10 points the corrugated suite allows the studies' "about 20 %").
 """
@@ -21,8 +21,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from validation import corrugated_suite as cs
 from validation.defaults import PAPER_CONFIGURATION
+from validation.suites import corrugated as cs
 
 PAPER_EL_GAIN = 22.0  # % more E_L/E1 on the sinusoidal bed than the smooth one, F1 < 5
 PAPER_EL_BAND = (PAPER_EL_GAIN - 10.0, PAPER_EL_GAIN + 10.0)  # module docstring
@@ -40,7 +40,7 @@ def paper_configuration_suite(corrugated: Mapping[str, Any], threads: int | None
     Parameters
     ----------
     corrugated : mapping
-        A :func:`validation.corrugated_suite.corrugated_suite` result: its ``params`` set
+        A :func:`validation.suites.corrugated.corrugated_suite` result: its ``params`` set
         the runs, its ``beds`` and ``claims`` are "ours" in the comparison (its JSON form,
         as the report cache keeps it, will do: the bands are read afresh).
     threads : int, optional
@@ -84,8 +84,8 @@ def paper_configuration_suite(corrugated: Mapping[str, Any], threads: int | None
 
 def paper_verdicts(beds: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The paper's claims on `beds`: the sinusoidal bed dissipates most
-    (:func:`validation.corrugated_suite.paper_claims`' first) and E_L/E1 about 22 % above
-    the smooth bed's there (``PAPER_EL_BAND``, :func:`validation.corrugated_suite.verdict`
+    (:func:`validation.suites.corrugated.paper_claims`' first) and E_L/E1 about 22 % above
+    the smooth bed's there (``PAPER_EL_BAND``, :func:`validation.suites.corrugated.verdict`
     with the scatter of the change)."""
     out = cs.paper_claims(beds)[:1]
     sm, sn = beds.get("smooth"), beds.get("sinusoidal")

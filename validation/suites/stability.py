@@ -44,8 +44,8 @@ from sph.engine.physics import FLUID
 from sph.engine.simulation import Callback, Scheme, Simulation, SimulationError
 from sph.io.atomic import atomic_savefig
 from sph.scenarios.dambreak import TANK_LENGTH, DamBreak, run_dambreak
-from validation import swe1d_suite
-from validation.sph_suite import front_error
+from validation.suites import swe1d as swe1d_suite
+from validation.suites.sph_engine import front_error
 
 STATUSES = ("stable", "noisy", "blew up", "refused", "not caught")
 COLOURS = {"stable": "tab:green", "noisy": "tab:orange", "blew up": "tab:red",
@@ -446,7 +446,7 @@ SWE1D_OSCILLATION_LIMIT = 1.0e-3
 
 def swe1d_run(F1: float, courant: float, tvd: str = "characteristic", fixed_dt: bool = False,
               cells: int = 200, y1: float = swe1d_suite.DEFAULT_Y1) -> dict[str, Any]:
-    """The frictionless steady jump of :func:`validation.swe1d_suite.steady_jump`, with the
+    """The frictionless steady jump of :func:`validation.suites.swe1d.steady_jump`, with the
     Courant number set by the adaptive dt or by a fixed dt.
 
     Parameters
