@@ -72,11 +72,20 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def _name(exc: OSError, dest: Path) -> None:
-    """Name the destination in an error raised without a file name (a ``write`` on a full
-    disk), so that the message says which result could not be written."""
-    if exc.filename is None:
-        exc.filename = str(dest)
+@contextlib.contextmanager
+def _replacing(tmp: Path, dest: Path) -> Iterator[None]:
+    """The block that writes ``tmp`` and renames it over ``dest``: ``tmp`` is removed
+    whatever happens, and an ``OSError`` raised without a file name (a ``write`` on a full
+    disk) names ``dest``, so that the message says which result could not be written."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is None:
+            exc.filename = str(dest)
+        raise
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
 
 
 def _commit(tmp: Path, path: Path) -> None:
@@ -109,16 +118,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """
     dest = Path(path)
     tmp = temp_name(dest, keep_suffix=True)
-    try:
+    with _replacing(tmp, dest):
         yield tmp
         _fsync_file(tmp)  # FileNotFoundError if the writer wrote nothing: not a success
         _commit(tmp, dest)
-    except OSError as exc:
-        _name(exc, dest)
-        raise
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
 
 
 @contextlib.contextmanager
@@ -148,19 +151,13 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
         raise ValueError(f"atomic_open writes a whole file: mode must be 'w' or 'wb', got {mode!r}")
     dest = Path(path)
     tmp = temp_name(dest)
-    try:
+    with _replacing(tmp, dest):
         # "x": never reuse an existing file; permissions follow the umask like open(path, "w")
         with open(tmp, mode.replace("w", "x"), **kwargs) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
         _commit(tmp, dest)
-    except OSError as exc:
-        _name(exc, dest)
-        raise
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
