@@ -22,6 +22,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` with the file-only Agg backend (charts are written, never shown)."""
+    return plt
+
+
 def as_array(values: Sequence[Any] | np.ndarray) -> np.ndarray:
     """A float array of a list that may hold ``None`` (JSON's missing value), NaN there.
 

@@ -346,7 +346,7 @@ def html_section(result: Mapping[str, Any], chart: str | None) -> list[str]:
     """The report page's section: an explanation, the table, the chart."""
     import html
 
-    from validation.report import _table_html
+    from validation.tables import table_html
 
     missing = chart_data(result)["missing"]
     img = [f"<img src='{chart}' alt='accuracy against speed'>"] if chart else []
@@ -359,5 +359,5 @@ def html_section(result: Mapping[str, Any], chart: str | None) -> list[str]:
         "PyClaw (cells, 20 s from a step smeared over 1 m; y2 its mean depth over the last "
         "20 % of cells). Errors: y2 relative, E_L/E1 absolute."
         + (" Peers: " + html.escape(", ".join(missing)) + "." if missing else "") + "</p>",
-        "<div style='overflow-x:auto'>" + _table_html(list(result["rows"]), ACCURACY_KEYS)
+        "<div style='overflow-x:auto'>" + table_html(list(result["rows"]), ACCURACY_KEYS)
         + "</div>", *img]

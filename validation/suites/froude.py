@@ -469,7 +469,7 @@ def html_section(result: Mapping[str, Any], chart: str | None) -> list[str]:
     """The report page's section: an explanation, the table, the chart, failed runs."""
     import html
 
-    from validation.report import _table_html
+    from validation.tables import table_html
 
     rows = result["rows"]
     fails = [f"<p><b>SPH failed at F1 = {r['F1']:g}</b>: {html.escape(r['sph_message'] or '')}"
@@ -491,5 +491,5 @@ def html_section(result: Mapping[str, Any], chart: str | None) -> list[str]:
         "<i>measured</i> inflow (y1, q / y1 midway between the gate and the toe) and of the "
         "nominal inflow; the 1D model against the nominal Belanger. The F1 = 4 point is the "
         "SPH default case above (not run again) where it ran at this resolution.</p>",
-        note, "<div style='overflow-x:auto'>" + _table_html(list(rows), FROUDE_KEYS) + "</div>",
+        note, "<div style='overflow-x:auto'>" + table_html(list(rows), FROUDE_KEYS) + "</div>",
         *img, *fails]

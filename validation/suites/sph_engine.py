@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sph.io.atomic import atomic_savefig
 from sph.scenarios.dambreak import DamBreak, run_dambreak
 from sph.scenarios.tank import HydrostaticTank, run_tank
 from validation.datasets import load
@@ -106,3 +108,44 @@ def hydrostatic(dx: float = 0.025, t_end: float = 2.0, threads: int | None = 1,
         else:
             out[b] = {k: r.get(k) for k in TANK_KEYS}
     return out
+
+
+# --- charts -----------------------------------------------------------------------------------
+
+
+def plot_dambreak(rows: list[dict[str, Any]], path: Path) -> Path:
+    """The SPH dam break's surge front against Martin & Moyce (1952) (PNG)."""
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in rows:
+        fe = r["front_error"]
+        ax.plot(fe["T"], fe["Z"], lw=1.3,
+                label=f"SPH {r.get('walls', 'dynamic')}, a/{round(1 / r['dx_over_a'])}: "
+                      f"{r['n_particles']} particles, "
+                      f"{r['wall_time_s']:.0f} s, mean {100 * fe['mean_relative_error']:+.0f} %")
+    fe = rows[0]["front_error"]
+    ax.plot(fe["T_measured"], fe["Z_measured"], "ko", ms=4, label="Martin & Moyce (1952)")
+    ax.set_xlabel("T = t sqrt(2g/a)")
+    ax.set_ylabel("Z = x_front / a")
+    ax.set_title("Dam break: surge front", fontsize=10)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def repulsive_tank_html(hs: dict[str, Any]) -> list[str]:
+    """The still-water tank with repulsive walls beside the dynamic one (when it ran)."""
+    rt = hs.get("repulsive")
+    if not rt:
+        return []
+    return [f"<p>With repulsive walls (settled {rt['settle_wall_time_s']:.1f} s of wall time "
+            f"first): largest speed sampled {100 * rt['v_peak_over_c']:.1f} % of sqrt(gH), "
+            f"{100 * rt['v_max_over_c']:.1f} % at the end; bottom pressure (lowest row) "
+            f"{100 * rt['p_bottom_error']:+.1f} % of rho0 g H, the walls' load "
+            f"{100 * rt['wall_load_error']:+.2f} % of the weight; the stand-off raised the "
+            f"surface by {rt['settle_rise'] / hs['dx']:.1f} dx while settling "
+            f"(docs/sph.md, \"Which wall where\"); {rt['wall_time_s']:.1f} s.</p>"]

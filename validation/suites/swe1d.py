@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,6 +27,7 @@ from reference.hydraulics import (
 from reference.measurement import locate_shock, momentum_mismatch
 from reference.swe1d import Boundary, Grid, Numerics, State, dam_break, run, still_water
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
+from sph.io.atomic import atomic_savefig
 from validation.datasets import load
 
 # The default case of the report and the README: y1 = 0.1 m, F1 = 4 on a smooth bed.
@@ -240,3 +242,143 @@ def gharangik_test4(manning: tuple[float, ...] = (GC_MANNING[0], 0.0095, GC_MANN
     return {"measured": {"x": xm.tolist(), "h": hm.tolist()},
             "measured_toe": [float(xm[rise - 1]), float(xm[rise])],
             "jump_length_m": lj, "citation": list(data.citation), "runs": runs}
+
+
+# --- charts -----------------------------------------------------------------------------------
+
+
+def plot_profile(data: dict[str, Any], path: Path) -> Path:
+    """The default case's 1D profile against Belanger's depths (PNG at ``path``)."""
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    sw, bel = data["swe1d"], data["belanger"]
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(sw["profile"]["x"], sw["profile"]["h"], "b-", lw=1.5, label="1D TVD-MacCormack")
+    ax.axhline(bel["y1"], color="k", ls=":", lw=1, label="y1 (inflow)")
+    ax.axhline(bel["y2"], color="r", ls="--", lw=1, label="Belanger y2")
+    ax.axvline(sw["x_toe"], color="g", ls="-.", lw=1, label=f"toe x = {sw['x_toe']:.2f} m")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("depth h [m]")
+    err = 100 * (sw["y2"] / bel["y2"] - 1)
+    ax.set_title(f"Smooth bed, y1 = {bel['y1']} m, F1 = {bel['F1']:.2f}: y2 {err:+.4f} % vs "
+                 f"Belanger, {sw['wall_time_s']:.2f} s", fontsize=10)
+    ax.legend(fontsize=8, loc="center right")
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_froude_sweep(rows: list[dict[str, Any]], path: Path) -> Path:
+    """The 1D steady jumps over F1: errors against Belanger and the cost (PNG)."""
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    ok = [r for r in rows if r.get("status") == "steady"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.5))
+    f = [r["F1"] for r in ok]
+    a1.semilogy(f, [max(abs(r["y2_error"]), 1e-12) for r in ok], "o-", label="|y2/y2_B - 1|")
+    a1.semilogy(f, [max(r["momentum_mismatch"], 1e-12) for r in ok], "s--",
+                label="momentum defect")
+    a1.set_xlabel("F1")
+    a1.set_ylabel("relative error")
+    a1.legend(fontsize=8)
+    a1.set_title("1D model vs Belanger", fontsize=10)
+    a2.plot([r["wall_time_s"] for r in ok], [abs(r["toe_drift_cells"]) for r in ok], "o")
+    for r in ok:
+        a2.annotate(f"F1={r['F1']:g}", (r["wall_time_s"], abs(r["toe_drift_cells"])), fontsize=8)
+    a2.set_xlabel("wall time to steady state [s]")
+    a2.set_ylabel("|toe drift| [cells]")
+    a2.set_title("cost vs jump stationarity", fontsize=10)
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_stoker(tvd: list[dict[str, Any]], plain: list[dict[str, Any]], path: Path) -> Path:
+    """Stoker's dam break: convergence and accuracy against cost (PNG)."""
+    from matplotlib.ticker import NullFormatter
+
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.5))
+    for rows, lab in ((tvd, "TVD (characteristic)"), (plain, "plain MacCormack")):
+        failed = sum(r["status"] != "ok" for r in rows)
+        rows = [r for r in rows if r["status"] == "ok"]
+        if failed:
+            lab += f" (failed at {failed} of {failed + len(rows)} grids)"
+        if not rows:  # a legend entry that says so, with nothing to draw
+            a1.plot([], [], "x", color="tab:red", label=lab)
+            continue
+        a1.loglog([r["dx"] for r in rows], [r["l1_relative"] for r in rows], "o-", label=lab)
+        a2.loglog([r["wall_time_s"] for r in rows], [r["l1_relative"] for r in rows], "o-",
+                  label=lab)
+    dx = [r["dx"] for r in tvd]
+    a1.loglog(dx, [tvd[0]["l1_relative"] * d / dx[0] for d in dx], "k:", label="order 1")
+    a1.set_xlabel("dx [m]")
+    a1.set_ylabel("relative L1 error of h")
+    a1.set_title("Stoker wet dam break: convergence", fontsize=10)
+    a1.legend(fontsize=8)
+    a2.set_xlabel("wall time [s]")
+    a2.set_ylabel("relative L1 error of h")
+    a2.set_title("accuracy vs cost", fontsize=10)
+    for ax in (a1, a2):  # minor-tick labels on the log x axes overlap
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_gharangik(gc: dict[str, Any], path: Path) -> Path:
+    """Gharangik & Chaudhry (1991) Test 4: the 1D profiles against the measured depths (PNG)."""
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for r in gc["runs"]:
+        ax.plot(r["profile"]["x"], r["profile"]["h"], lw=1.2,
+                label=f"1D, n = {r['manning']}: toe {r['x_toe']:.2f} m, RMS "
+                      f"{100 * r['rms_m']:.1f} cm")
+    ax.plot(gc["measured"]["x"], gc["measured"]["h"], "ko", ms=4, label="measured (G&C 1991)")
+    ax.axvspan(*gc["measured_toe"], color="0.85", label="measured toe bracket")
+    ax.set_xlim(0, 5)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("depth h [m]")
+    ax.set_title("Gharangik & Chaudhry (1991) Test 4", fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_courant(rows: list[dict[str, Any]], path: Path) -> Path:
+    """The 1D Courant map: where the scheme holds a steady jump (PNG)."""
+    from validation.plots import pyplot
+
+    plt = pyplot()
+    forms = sorted({r["tvd"] for r in rows})
+    colours = {"steady": "tab:green", "not steady": "tab:orange", "failed": "tab:red",
+               "no jump": "tab:gray"}
+    fig, axes = plt.subplots(1, len(forms), figsize=(3.3 * len(forms), 3.2), squeeze=False)
+    for ax, form in zip(axes[0], forms, strict=True):
+        for r in (r for r in rows if r["tvd"] == form):
+            ax.scatter(r["courant"], r["F1"], s=260, marker="s", color=colours[r["status"]])
+            if (r.get("undershoot") or 0.0) >= 0.005:
+                ax.annotate(f"{100 * r['undershoot']:.0f}%", (r["courant"], r["F1"]),
+                            ha="center", va="center", fontsize=7)
+        ax.set_title(form, fontsize=10)
+        ax.set_xlabel("Courant number")
+        ax.set_ylabel("F1")
+    handles = [plt.Line2D([], [], marker="s", ls="", color=c, label=k) for k, c in colours.items()]
+    fig.legend(handles=handles, fontsize=8, loc="upper right", ncol=4)
+    fig.suptitle("Holding a steady jump: where the scheme fails (label: undershoot below y1)",
+                 fontsize=10, y=0.02, va="bottom")
+    fig.tight_layout(rect=(0, 0.06, 1, 0.9))
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return path
