@@ -18,7 +18,7 @@ Choices (each is a keyword argument with the default below):
   = 3`` valid columns, with a column below it upstream (the supercritical inflow; optionally
   checked against the critical depth). 0.2 sits near the start of the rise (the lab toe) yet
   ``0.2 (y2 - y1) >= 0.2 y1`` (``y2 >= 2 y1`` for ``F1 >= 1.75``), i.e. >= 2 dx at ``y1 = 10 dx``:
-  four times the +-dx/2 quantisation of an SPH surface. ``reference.pyclaw_jump`` uses 0.5
+  four times the +-dx/2 quantisation of an SPH surface. ``reference.peers.pyclaw_jump`` uses 0.5
   (the mid-depth crossing, :func:`first_rise` with ``persist = 1``); pass ``fraction=0.5`` to
   compare toe positions with it. The crossing itself is :func:`first_rise`.
 * Jump end (:func:`jump_end`): the first x downstream of the toe where the depth reaches

@@ -31,7 +31,7 @@ import pytest
 
 pytest.importorskip("clawpack")
 
-from reference.pyclaw_jump import pyclaw_available, run_pyclaw_jump  # noqa: E402
+from reference.peers.pyclaw_jump import pyclaw_available, run_pyclaw_jump  # noqa: E402
 
 if not pyclaw_available():
     pytest.skip("clawpack is installed but clawpack.pyclaw / riemann do not import",
@@ -95,7 +95,7 @@ def test_pyclaw_relaxes_to_steady_jump(outflow_bc: str) -> None:
 def test_pyclaw_peer_is_silent_and_writes_no_files(tmp_path: Path) -> None:
     """Importing PyClaw and running the peer prints nothing and leaves no pyclaw.log."""
     code = (
-        "from reference.pyclaw_jump import run_pyclaw_jump\n"
+        "from reference.peers.pyclaw_jump import run_pyclaw_jump\n"
         f"run_pyclaw_jump({Y1}, {V1}, {Y2}, cells=50, t_end=0.5)\n"
     )
     done = subprocess.run(

@@ -56,7 +56,7 @@ def test_bench_swe1d_steady_jump(benchmark):
 def test_bench_swe1d_vs_pyclaw_same_case(benchmark):
     """Both codes run the same 20 s at Courant 0.9; the ratio of throughputs is recorded."""
     pytest.importorskip("clawpack")
-    from reference.pyclaw_jump import pyclaw_available, run_pyclaw_jump
+    from reference.peers.pyclaw_jump import pyclaw_available, run_pyclaw_jump
 
     if not pyclaw_available():
         pytest.skip("clawpack does not import")

@@ -23,8 +23,8 @@ import pytest
 
 pytest.importorskip("fipy")
 
-from reference.fipy_jump import fipy_available, solve_steady_jump_fipy  # noqa: E402
 from reference.hydraulics import momentum_function  # noqa: E402
+from reference.peers.fipy_jump import fipy_available, solve_steady_jump_fipy  # noqa: E402
 
 G = 9.81
 Y1 = 0.1

@@ -8,7 +8,7 @@ F1 = 4).
   again.
 - the 1D model (:func:`reference.swe1d.jump.solve_jump_swe1d`, to its steady state) on a
   ladder of cell counts, against Belanger.
-- peers where installed: Clawpack's PyClaw (:func:`reference.pyclaw_jump.run_pyclaw_jump`,
+- peers where installed: Clawpack's PyClaw (:func:`reference.peers.pyclaw_jump.run_pyclaw_jump`,
   Roe + MC on the same frictionless jump, started from a step smeared over 1 m, 20 s) and
   PySPH (no flume case for it yet: listed as installed or not, never run).
 
@@ -134,7 +134,7 @@ def clawpack_ladder(cells: Sequence[int]) -> list[dict[str, Any]]:
     ``[]`` when Clawpack is not installed. y2 is PyClaw's ``y2_num`` (median depth of the
     last 20 % of cells), E_L/E1 from it with the inflow's q; wall time of its evolve calls."""
     from reference.hydraulics import specific_energy
-    from reference.pyclaw_jump import pyclaw_available, run_pyclaw_jump
+    from reference.peers.pyclaw_jump import pyclaw_available, run_pyclaw_jump
 
     if not pyclaw_available():
         return []
@@ -161,7 +161,7 @@ def clawpack_ladder(cells: Sequence[int]) -> list[dict[str, Any]]:
 
 def peers_installed() -> dict[str, bool]:
     """Which optional peers import here: ``{"clawpack": ..., "pysph": ...}``."""
-    from reference.pyclaw_jump import pyclaw_available
+    from reference.peers.pyclaw_jump import pyclaw_available
 
     return {"clawpack": pyclaw_available(),
             "pysph": importlib.util.find_spec("pysph") is not None}
