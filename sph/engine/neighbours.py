@@ -606,3 +606,57 @@ class NeighbourSearch:
         neighbour_counts(x, y, float(radius), self.cell_start, g.xmin, g.ymin, g.cell, g.ncx,
                          g.ncy, out)
         return out
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def neighbour_list(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: int,
+                   work: np.ndarray, kind: np.ndarray, skip: int, radius2: float,
+                   cell_start: np.ndarray, ncx: int, ncy: int, period_x: float,
+                   periodic: bool, reach: int) -> int:
+    """Pass 1 of the pair loops (:func:`sph.engine.physics.interactions`): the neighbours j of
+    i into ``nbr[:m]``; returns m.
+
+    Without branches: about half of the candidates of the stencil lie outside the support,
+    and a branch on each mispredicts often. j is kept if ``|r_ij|^2 < radius2``, j != i and
+    bit ``kind[j]`` of the mask `skip` is clear. Positions from the packed rows of pass 2
+    (`work` columns 0 and 1); reading them from the x, y arrays instead measured 4-11 %
+    faster in the loop alone on a spread-out dam-break state but 9 % slower over whole steps
+    of the benchmark (docs/sph.md).
+    """
+    m = 0
+    for ccy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+        for k in range(stencil_parts(periodic, reach)):
+            j0, j1 = stencil_range(cell_start, ccy, cx, ncx, k, periodic, reach)
+            for j in range(j0, j1):
+                rx = nearest_image(xi - work[j, 0], period_x)
+                ry = yi - work[j, 1]
+                nbr[m] = j
+                m += ((rx * rx + ry * ry < radius2) & (j != i)
+                      & (((skip >> kind[j]) & 1) == 0))
+    return m
+
+
+@njit(cache=True, error_model="numpy")
+def list_capacity(cell_start: np.ndarray, reach: int) -> int:
+    """A bound on any particle's neighbour count: its candidates lie in (2 reach + 1)^2 cells,
+    so that many times the fullest cell's count (a serial loop: an array expression inside a
+    parallel kernel would be a parallel region of its own)."""
+    fullest = 0
+    for c in range(cell_start.shape[0] - 1):
+        fullest = max(fullest, cell_start[c + 1] - cell_start[c])
+    return (2 * reach + 1) ** 2 * fullest
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def find_neighbours(nbr: np.ndarray, i: int, xi: float, yi: float, cx: int, cy: int,
+                    work: np.ndarray, kind: np.ndarray, skip: int, radius2: float,
+                    cell_start: np.ndarray, ncx: int, ncy: int, period_x: float,
+                    periodic: bool, reach: int) -> int:
+    """:func:`neighbour_list`, with the solver's own grid (cells of h: reach 2, not periodic)
+    passed as constants: the inlined stencil loop compiles tighter (the pair loop -4 to -7 %,
+    docs/sph.md)."""
+    if reach == 2 and not periodic:
+        return neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                              cell_start, ncx, ncy, period_x, False, 2)
+    return neighbour_list(nbr, i, xi, yi, cx, cy, work, kind, skip, radius2,
+                          cell_start, ncx, ncy, period_x, periodic, reach)

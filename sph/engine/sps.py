@@ -39,7 +39,7 @@ The pair loops are those of :mod:`sph.engine.physics` (arrays sorted by cell wit
 :class:`sph.engine.neighbours.NeighbourSearch`, ``prange`` over blocks of ``PAIR_BLOCK`` particles,
 nearest periodic image when ``period_x > 0``); each i writes only its own outputs. As there,
 each FLUID i first lists its neighbours without branches
-(:func:`sph.engine.physics.find_neighbours`;
+(:func:`sph.engine.neighbours.find_neighbours`;
 repulsive and parked particles are skipped, as by every pair loop), then gathers their state
 into contiguous rows and sums the pair terms over them with no branch, which LLVM vectorises
 (the Wendland kernel written out; the cubic spline through
@@ -58,15 +58,20 @@ import numpy as np
 from numba import njit, prange
 
 from sph.engine.kernel import FASTMATH
-from sph.engine.neighbours import PAIR_BLOCK, cell_coords, nearest_image, stencil_reach
+from sph.engine.neighbours import (
+    PAIR_BLOCK,
+    cell_coords,
+    find_neighbours,
+    list_capacity,
+    nearest_image,
+    stencil_reach,
+)
 from sph.engine.physics import (
     FLUID,
     N_ROWS,
     ROW_F,
     SKIP_ALWAYS,
-    find_neighbours,
     gather_neighbours,
-    list_capacity,
     pair_grad_factors,
     store_gradient,
 )
