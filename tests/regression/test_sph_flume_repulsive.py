@@ -39,7 +39,7 @@ def _line_gaps(x: np.ndarray, y: np.ndarray, ids: np.ndarray) -> np.ndarray:
     return np.hypot(np.diff(x[order]), np.diff(y[order]))
 
 
-@pytest.mark.parametrize("bed", [None, "triangular"])
+@pytest.mark.parametrize("bed", [None, pytest.param("triangular", marks=pytest.mark.slow)])
 def test_walls_are_lines_at_the_schemes_spacing(bed: str | None) -> None:
     fl = _flume(bed)
     setup = fl.build(threads=1)
@@ -116,8 +116,10 @@ def _behind_the_bed(p: object, mask: np.ndarray, x_end: float) -> int:
     return int(np.count_nonzero(p.y[f] <= np.interp(p.x[f], wx, wy)))
 
 
-@pytest.mark.parametrize("seed", [1, pytest.param(2, marks=pytest.mark.slow),
-                                  pytest.param(3, marks=pytest.mark.slow)])  # 10-17 s each
+# 10-17 s each: all under slow (the default run's 5-minute budget); the still-water and
+# wall-line tests above check the repulsive bed by default
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
 def test_no_water_gets_behind_a_repulsive_bed(seed: int) -> None:
     """Fuzzed corrugated scenes in the paper's configuration (bed shape, F1 in [2.5, 6], the
     toe target in [0.6, 1.2] m; 0.15 s at 5 particles per y1, the coarsest the scenes accept:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sph.scenarios.poiseuille import Poiseuille, poiseuille_profile, run_poiseuille
 
@@ -34,6 +35,7 @@ def test_poiseuille_transient_profile():
     assert max(r[0]["u"]) < 0.8 * max(r[1]["u"])
 
 
+@pytest.mark.slow  # a convergence study (9 s): the profile tests above run by default
 def test_poiseuille_wall_offset_shrinks_with_resolution():
     # L/20: 15.4 % fast at t = 1 s; L/40: 9.5 % (measured): the error must fall with dx
     coarse = run_poiseuille(Poiseuille(dx=1e-3 / 20), times=(1.0,), threads=1)[0]
