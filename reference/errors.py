@@ -1,4 +1,4 @@
-"""Errors raised for physically meaningless input.
+"""Errors the project raises for input it cannot use, runs that fail and results it cannot write.
 
 Every error message names the offending quantity and says what to change, so the CLI can print
 it as a one-line message instead of a traceback.
