@@ -2,8 +2,8 @@
 toe, the jump's end and lengths, steadiness and uncertainty out (data only; no plotting).
 
 The SPH flume and reservoir release (:mod:`sph.scenarios.flume`, :mod:`sph.scenarios.reservoir`,
-whose particle
-work, the free surface and the fluxes, is :mod:`sph.measurement.jump_diagnostics`), the 1D model
+whose particle work, the free surface and the fluxes, is :mod:`sph.measurement.jump_diagnostics`),
+the 1D model
 (:mod:`reference.swe1d`) and the PyClaw peer measure with these functions. Inputs are plain
 arrays, SI units: column (or cell) centres ``x`` [m], increasing, and depths [m] (NaN where a
 column holds no water); times ``t`` [s] and a sampled series. Bad input raises

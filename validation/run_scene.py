@@ -225,16 +225,17 @@ def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None =
     """
     from sph.engine.simulation import SimulationError
     from sph.io.output import SnapshotWriter
-    from sph.scenarios.flume import SAMPLE_EVERY_Y1, flume_from_case, run_flume
+    from sph.scenarios.flume import flume_from_case, run_flume, run_times, snapshot_interval
 
     t0 = time.perf_counter()
     num = case.sph
     if flume is None:
         flume = flume_from_case(case)
+    steady = num.stop == "steady"
     if out_dir is not None:
-        scale = math.sqrt(flume.y1 / flume.g)  # run_flume's default times
-        _check_room(out_dir, flume.particle_estimate().total, num.t_end or 100.0 * scale,
-                    num.output_every or 10 * SAMPLE_EVERY_Y1 * scale, checkpoint)
+        t_end, _ = run_times(flume, num.t_end, num.average, steady)
+        _check_room(out_dir, flume.particle_estimate().total, t_end,
+                    snapshot_interval(flume, num.output_every), checkpoint)
         if snapshots is None:
             snapshots, snapshot_every = SnapshotWriter(out_dir, "particles"), num.output_every
     try:
@@ -242,7 +243,7 @@ def run_sph_flume(case: Case, flume: Any = None, *, out_dir: str | Path | None =
                         progress=progress, snapshots=snapshots, snapshot_every=snapshot_every,
                         fields=out_dir is not None if fields is None else fields,
                         checkpoint=_checkpointer(case, "flume", out_dir, checkpoint),
-                        resume=resume, steady=num.stop == "steady")
+                        resume=resume, steady=steady)
     except SimulationError as exc:
         raise solver_error(exc, out_dir) from exc
     return SphRun(case, flume, res, time.perf_counter() - t0)
@@ -277,8 +278,8 @@ def run_sph_reservoir(case: Case, out_dir: str | Path | None = None,
     """The reservoir release of a ``[reservoir]`` scene (:mod:`sph.scenarios.reservoir`), measured.
 
     Returns the summary of :func:`sph.scenarios.reservoir.run_reservoir` (y1, v1, F1, y2,
-    y2_belanger,
-    x_toe with ``_std``, averaged over the steady part; mass balance; costs) plus ``table``:
+    y2_belanger, x_toe with ``_std``, averaged over the steady part; mass balance; costs) plus
+    ``table``:
     ``[{t, y1, v1, F1, x_front, y2, y2_belanger}, ...]`` at 5, 10, 15, 20 s. With ``out_dir``
     also ``series.csv``, ``surfaces.csv``, ``table.csv``, VTU snapshots every
     ``output_every`` (``particles.pvd``) and the PNGs of :func:`validation.suites.lopez.plot_lopez`.

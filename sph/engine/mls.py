@@ -60,8 +60,7 @@ single row of particles, or a line with one stray particle near the support edge
 division), so zero diagonals (an isolated particle) and NaN fall back too.
 
 Boundary particles (kind :data:`sph.engine.physics.BOUNDARY`, dynamic boundary) are neighbours of
-the
-fluid particles in the sums, but their own density is copied unchanged: it is the wall's
+the fluid particles in the sums, but their own density is copied unchanged: it is the wall's
 pressure source, evolved by the continuity equation, and the outer wall layers have a support
 that is empty on the far side of the wall. Their ``used_shepard`` flag is 0. Repulsive wall
 particles (:mod:`sph.engine.repulsive`) and parked ones are not neighbours: they carry no fluid
@@ -70,8 +69,8 @@ which reproduces a linear density from a one-sided support, is what keeps the fi
 density of the wall rows unbiased (Shepard's would read it low there).
 
 The pair loop is that of :mod:`sph.engine.neighbours` / :func:`sph.engine.physics.interactions`:
-arrays sorted
-by cell, ``prange`` over blocks of ``PAIR_BLOCK`` particles, one contiguous j-range per stencil
+arrays sorted by cell, ``prange`` over blocks of ``PAIR_BLOCK`` particles, one contiguous j-range
+per stencil
 row; each i writes only its own outputs, and ``rho_out`` must not alias ``rho`` (all new values
 are computed from the old ones).
 """

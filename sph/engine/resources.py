@@ -2,8 +2,8 @@
 
 An SPH run holds about :data:`BYTES_PER_PARTICLE` bytes per particle (the arrays of
 :class:`sph.engine.simulation.Simulation`, :class:`sph.engine.particles.Particles` and the
-neighbour search,
-counted: docs/sph.md, "memory"), parked pool particles of the open boundaries included. A
+neighbour search, counted: docs/sph.md, "memory"), parked pool particles of the open boundaries
+included. A
 scene whose count would need more than :data:`MEMORY_FRACTION` of the machine's available
 memory is refused before any particle array is built, with the estimate and the spacing that
 would fit, instead of letting the machine swap (or the kernel kill the run hours later).
@@ -12,8 +12,7 @@ The estimates are arithmetic on the geometry (areas over dx^2, wall lengths over
 arrays; each builder (:meth:`sph.scenarios.flume.Flume.particle_estimate`,
 :meth:`sph.scenarios.reservoir.ReservoirRelease.particle_estimate`,
 :meth:`sph.scenarios.dambreak.DamBreak.particle_estimate`) states what it counts. The limit can be
-set
-with the environment variable :data:`ENV_LIMIT` (bytes, or with a suffix K, M, G, T in powers
+set with the environment variable :data:`ENV_LIMIT` (bytes, or with a suffix K, M, G, T in powers
 of 1024), e.g. for tests or for a machine whose other jobs are known to be small.
 """
 

@@ -306,8 +306,7 @@ class Simulation:
         self.boundaries = list(boundaries or [])
         self.t = 0.0
         # set by a callback that has the run's answer (sph.measurement.stopping): run() returns
-        # after
-        # the step in which it was set
+        # after the step in which it was set
         self.stop_requested = False
         if threads is not None and threads < 1:
             raise InputError(f"threads must be >= 1, got {threads}")

@@ -10,8 +10,7 @@ in two phases:
    tailwater moved by at most ``drift_tol`` of itself over the window (the controller has
    stopped searching). Without it: the half-window means of y2 differ by at most
    ``drift_tol`` (:func:`sph.measurement.jump_diagnostics.steady_window`). The time this first
-   holds is
-   ``t_settled``; the averaging window starts there.
+   holds is ``t_settled``; the averaging window starts there.
 2. **Averaging.** From ``t_settled + average`` on, at the end of every batch (``batch``
    seconds), the window's y2 is checked: the standard error of its mean from the batch means
    (at least 4 batches) at most ``y2_tol`` of the mean, and its two halves' means within

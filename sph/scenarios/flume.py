@@ -562,8 +562,7 @@ class FlumeRun:
     free surface ``eta`` [m] (NaN where never wet), the bed ``bed`` [m], the discharge ``q``
     [m^2/s], the momentum flux ``momentum`` [m^3/s^2] and the momentum coefficient ``beta``
     (:func:`sph.measurement.jump_diagnostics.column_fluxes`): where beta is well above 1 the
-    velocity
-    profile is not uniform and the depth is below the one Belanger's balance gives; and
+    velocity profile is not uniform and the depth is below the one Belanger's balance gives; and
     ``u_surface`` [m/s], the mean horizontal velocity of the surface layer (the fluid within
     1.5 dx below the instantaneous surface,
     :func:`sph.measurement.jump_diagnostics.surface_velocity`;
@@ -686,8 +685,7 @@ class FlumeProbe:
         coefficient (1 for a uniform velocity profile), and ``y2_momentum`` [m], the depth of
         the uniform, hydrostatic stream with that M and the band's discharge
         (:func:`sph.measurement.jump_diagnostics.uniform_stream_depth`): what the section's flow
-        settles
-        to downstream on a frictionless bed once its profile is uniform. NaN when the band
+        settles to downstream on a frictionless bed once its profile is uniform. NaN when the band
         holds no forward flow or carries less than a critical stream's momentum (a surge
         passing). `pres`: the particles' pressures [Pa], shape (n,) (default: computed)."""
         fl = self.setup.flume
@@ -767,8 +765,7 @@ class FlumeProbe:
         Minus the x-force the bed's boundary particles (:meth:`bed_particles`) exert on the
         FLUID particles with ``x_lo <= x < x_hi``, from the solver's own pair terms
         (:func:`sph.measurement.jump_diagnostics.wall_force`: pressure, and the artificial and
-        laminar
-        viscosity scaled by the scheme's ``wall_viscosity``; the SPS stress of a wall pair,
+        laminar viscosity scaled by the scheme's ``wall_viscosity``; the SPS stress of a wall pair,
         with ``sps`` on, is not included). With repulsive walls, minus the x-force of the
         wall lines on that water (:meth:`Simulation.repulsive_accelerations`): no shear, so
         on a corrugated bed the form drag of the flanks alone. Positive when the bed holds
@@ -841,8 +838,7 @@ class FlumeProbe:
     def surface_batches(self) -> dict[str, np.ndarray] | None:
         """The window's samples in floor(sqrt N) consecutive batches (as
         :func:`sph.measurement.jump_diagnostics.time_statistics` batches a series): the batch means
-        of
-        ``eta`` and ``u_surface`` per column, shape (n_batches, m) each (NaN where a column
+        of ``eta`` and ``u_surface`` per column, shape (n_batches, m) each (NaN where a column
         has no sample in a batch); None with fewer than 4 samples (2 batches)."""
         if not self.window_eta or not self.window_us:
             return None
@@ -852,6 +848,30 @@ class FlumeProbe:
             return None
         return {k: _batch_means(np.array(v), nb)
                 for k, v in (("eta", self.window_eta), ("u_surface", self.window_us))}
+
+
+def run_times(flume: Flume, t_end: float | None, average: float | None,
+              steady: bool | SteadyStop = False) -> tuple[float, float]:
+    """The simulated time and the averaging window [s] of :func:`run_flume`, defaults filled.
+
+    Without ``t_end``: 60 sqrt(y1/g) plus the window (with `steady` the cap, and 100
+    sqrt(y1/g) without a window either). Without ``average``: 40 sqrt(y1/g), with `steady`
+    20 sqrt(y1/g) or the :class:`SteadyStop`'s own. Checked by the caller.
+    """
+    scale = math.sqrt(flume.y1 / flume.g)
+    if steady and t_end is None:  # the cap: the fixed run's default length
+        t_end = 100.0 * scale if average is None else 60.0 * scale + float(average)
+    if average is None:
+        average = steady.average if isinstance(steady, SteadyStop) else (
+            (20.0 if steady else 40.0) * scale)
+    average = float(average)
+    return (60.0 * scale + average if t_end is None else float(t_end)), average
+
+
+def snapshot_interval(flume: Flume, snapshot_every: float | None) -> float:
+    """The interval [s] between :func:`run_flume`'s snapshots: ``snapshot_every``, by default
+    every tenth sample (2 sqrt(y1/g))."""
+    return snapshot_every or 10 * SAMPLE_EVERY_Y1 * math.sqrt(flume.y1 / flume.g)
 
 
 def run_flume(flume: Flume, t_end: float | None = None, average: float | None = None,
@@ -895,8 +915,7 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
     steady : bool or SteadyStop
         Stop once the jump has settled and y2's window mean has converged
         (:meth:`sph.measurement.stopping.SteadyStop.for_flume`: the toe within y1 of its target and
-        the
-        tailwater drifting by <= 0.5 % over 10 sqrt(y1/g), then y2's standard error <= 1 %),
+        the tailwater drifting by <= 0.5 % over 10 sqrt(y1/g), then y2's standard error <= 1 %),
         with `t_end` as the cap (default 100 sqrt(y1/g)); the summary's ``stop_reason`` says
         how the run ended. A :class:`~sph.measurement.stopping.SteadyStop` sets other rules.
 
@@ -910,16 +929,9 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         return _advance_flume(sim, st["flume"], st["setup"], st["probe"], st["t_end"],
                               st["average"], progress, fields, checkpoint)
     scale = math.sqrt(flume.y1 / flume.g)
-    if steady and t_end is None:  # the cap: the fixed run's default length
-        t_end = 100.0 * scale if average is None else 60.0 * scale + float(average)
-    if average is None:
-        average = steady.average if isinstance(steady, SteadyStop) else (
-            (20.0 if steady else 40.0) * scale)
-    average = float(average)
-    t_end = 60.0 * scale + average if t_end is None else float(t_end)
+    t_end, average = run_times(flume, t_end, average, steady)
     if not (math.isfinite(t_end) and t_end > 0 and 0 < average < t_end):
-        raise InputError(f"flume run: need 0 < average ({average} s) < t_end "
-                                  f"({t_end} s)")
+        raise InputError(f"flume run: need 0 < average ({average} s) < t_end ({t_end} s)")
     setup = flume.build(threads)
     ob = setup.open_boundaries
     controller = None
@@ -938,10 +950,9 @@ def run_flume(flume: Flume, t_end: float | None = None, average: float | None = 
         probe.stop = StopState(rule, flume.toe if flume.hold_toe else None, t_end)
     else:
         probe.average_from = t_end - average
-    sample_every = SAMPLE_EVERY_Y1 * scale
-    callbacks = [Callback(sample_every, probe)]
+    callbacks = [Callback(SAMPLE_EVERY_Y1 * scale, probe)]
     if snapshots is not None:
-        callbacks.append(Callback(snapshot_every or 10 * sample_every, snapshots))
+        callbacks.append(Callback(snapshot_interval(flume, snapshot_every), snapshots))
     sim = Simulation(setup.particles, setup.scheme, setup.domain, callbacks=callbacks,
                      threads=threads, boundaries=[ob], eddy=setup.eddy)
     return _advance_flume(sim, flume, setup, probe, t_end, average, progress, fields,

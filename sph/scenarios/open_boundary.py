@@ -362,12 +362,10 @@ class OpenBoundaries:
         [m/s], densities rho [kg/m^3], shape (k,)); 0 for an empty window.
 
         The window's sums of :func:`sph.measurement.jump_diagnostics.column_fluxes`, written out
-        here
-        (:func:`outlet_window`; that function's input checks cost as much again, every
+        here (:func:`outlet_window`; that function's input checks cost as much again, every
         step): ``q = sum V u / w``, ``M = sum V (u^2 + p/rho) / w``, V = m/rho, p by the
         solver's Tait equation; then :func:`sph.measurement.jump_diagnostics.uniform_stream_depth`.
-        A
-        window carrying no more than a critical stream's momentum (a surge passing, or water
+        A window carrying no more than a critical stream's momentum (a surge passing, or water
         flowing back) gives the critical depth of its discharge.
         """
         n = u.size

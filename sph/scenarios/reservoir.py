@@ -15,8 +15,7 @@ Garrote (2010, J. Hydraul. Res. 48 Extra Issue, 142-158)::
 
 All walls are dynamic boundary particles (Crespo et al. 2007) in three layers
 (:func:`sph.engine.walls.polyline_walls`): the back wall, the bed and the weir's upstream face are
-one
-polyline, so the corners are filled; the gate is a second one. A plate three layers thick is
+one polyline, so the corners are filled; the gate is a second one. A plate three layers thick is
 a two-sided wall: the kernel support 2h = 2.6 dx does not reach through it. Their pressure is
 extrapolated from the fluid (Adami et al. 2012) by default: with the continuity density of
 the engine's dynamic walls the stream slows down along the bed (``ReservoirRelease``).

@@ -4,8 +4,7 @@ Run with ``python -m pytest tests/bench --benchmark-enable``. Case: the smooth f
 F1 = 4, y1 = 0.1 m (``Flume(y1=0.1, v1=4 sqrt(g y1))``) at 10 and 20 particles per y1, with
 each closure of :mod:`sph.engine.closures`, 100 steps after a short warm start, open boundaries
 included (a step as :func:`sph.scenarios.flume.run_flume` takes it, without the probes); figure of
-merit
-particle-steps per second of the active particles (the recycling pool's parked ones, which
+merit particle-steps per second of the active particles (the recycling pool's parked ones, which
 every loop skips, not counted), with all threads. Without ``--benchmark-enable`` each case runs
 once at 4 particles per y1 for 5 steps: the path is checked, not timed.
 """

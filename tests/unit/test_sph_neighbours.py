@@ -3,15 +3,13 @@
 References. Neighbour counts come from an O(n^2) NumPy distance matrix (n <= 2000) that
 evaluates ``dx*dx + dy*dy < radius*radius`` with ``dx = x_i - x_j``: the same IEEE operations, in
 the same order, as :func:`sph.engine.neighbours.neighbour_counts` (compiled without fast-math), so
-the
-counts must agree *exactly*, pairs at exactly the radius included (both sides exclude them).
+the counts must agree *exactly*, pairs at exactly the radius included (both sides exclude them).
 Cells come from ``floor((x - xmin) / cell)`` clipped to the grid, the formula the docstrings
 define, so they too must agree exactly; the geometric containment check allows a few ulp of the
 grid extent for the rounding of that formula (see :func:`test_bin_particles_invariants`).
 
 Round-off caveat (module docstring of :mod:`sph.engine.neighbours`): with ``radius == k cell`` a
-pair
-closer than the radius by ~1e-15 relative can be binned two cells apart. The random-input
+pair closer than the radius by ~1e-15 relative can be binned two cells apart. The random-input
 property test therefore keeps ``radius`` away from whole multiples of ``cell`` by 1e-9;
 ``radius == cell`` is tested on lattices, where exact-radius pairs are the point of the test.
 """

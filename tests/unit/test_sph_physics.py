@@ -1,11 +1,9 @@
 """Brute-force NumPy checks of the WCSPH loop kernels in :mod:`sph.engine.physics`.
 
 References. Every rate is recomputed from the formulas of the :mod:`sph.engine.physics` docstring
-with
-O(n^2) NumPy pair matrices (``r_ij = x_i - x_j``, ``grad_i W_ij = r_ij (dW/dr)/r``), with the
+with O(n^2) NumPy pair matrices (``r_ij = x_i - x_j``, ``grad_i W_ij = r_ij (dW/dr)/r``), with the
 kernels written out from the :mod:`sph.engine.kernel` docstring (not by calling them), on small
-random
-particle sets sorted by :meth:`sph.engine.neighbours.NeighbourSearch.sort`. The compiled loop
+random particle sets sorted by :meth:`sph.engine.neighbours.NeighbourSearch.sort`. The compiled loop
 gathers
 the same pair terms over the 3x3 cell stencil.
 
@@ -356,8 +354,7 @@ def test_wall_viscosity_factor_matches_reference(wall_visc: float, nu0: float) -
 @pytest.mark.parametrize("wall_visc", [0.0, 0.3])
 def test_per_particle_viscosity_matches_reference(name: str, wall_visc: float) -> None:
     """A per-particle viscosity (the mixing-length closure's, sph.engine.closures) enters the
-    laminar
-    term as nu_ij = (nu_i + nu_j) / 2, and nu_i (times wall_visc) across a wall, on both
+    laminar term as nu_ij = (nu_i + nu_j) / 2, and nu_i (times wall_visc) across a wall, on both
     kernels' paths, against the pair-matrix reference; a uniform nu_p is the scheme's nu0."""
     x0, y0, u0, v0, rho0, kind0 = random_set(120, 13)
     nu_p0 = np.random.default_rng(5).uniform(0.0, 2e-2, x0.size)

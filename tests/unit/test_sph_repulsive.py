@@ -2,11 +2,9 @@
 
 Reference. The force f_a = sum_k n_k R(y_ak) P(x_ak) is recomputed with O(n^2) NumPy pair
 matrices from the formulas of the :mod:`sph.engine.repulsive` docstring (R, P, A, the Q_MIN floor,
-the
-2h cut), on small random sets; the loop runs on the arrays sorted by
+the 2h cut), on small random sets; the loop runs on the arrays sorted by
 :meth:`sph.engine.neighbours.NeighbourSearch.sort` (kind and normals permuted by the same call) and
-is
-compared with the reference permuted by the returned permutation.
+is compared with the reference permuted by the returned permutation.
 
 Tolerances. Reference and loop evaluate each pair term with the same operations in the same
 order (no fast-math), and differ only in the summation order of <= ~10 terms per particle, so

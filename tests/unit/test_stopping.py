@@ -1,6 +1,5 @@
 """When a flume run has its answer (sph.measurement.stopping): the rules on synthetic series, then
-the
-flume stopping on them at CI size."""
+the flume stopping on them at CI size."""
 
 from __future__ import annotations
 

@@ -42,8 +42,8 @@ def test_tank_with_mls_filter_is_quieter():
 def test_repulsive_tank_at_rest_for_two_seconds():
     # The same tank with repulsive walls (Monaghan & Kos 1999, paper eq. 20, A = 0.01 c0^2/h),
     # settled first with velocity damping (sph.engine.settle: 20 sqrt(H/g) = 4.5 s, tau =
-    # sqrt(H/g)),
-    # then 2 s from rest. alpha = 0.1 (sph.scenarios.tank: the walls exert no viscous force).
+    # sqrt(H/g)), then 2 s from rest. alpha = 0.1 (sph.scenarios.tank: the walls exert no viscous
+    # force).
     tank = HydrostaticTank(dx=0.05, boundary="repulsive")
     r = run_tank(tank, t_end=2.0, threads=1)
     assert r["n_steps"] > 1000

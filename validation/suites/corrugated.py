@@ -13,8 +13,7 @@ lower and the jump 35-50 % shorter on corrugated beds.
 
 :func:`corrugated_suite` runs the scenes ``data/scenes/<bed>_f4.toml`` (y1 = 0.1 m, F1 = 4,
 the tailgate controller holding the toe at 1 m) in the SPH flume (:mod:`sph.scenarios.flume`) with
-the
-same numerics, measures per bed the tailwater that holds the jump, y2, E_L/E1, the jump
+the same numerics, measures per bed the tailwater that holds the jump, y2, E_L/E1, the jump
 length, the toe (each mean +- std over the averaging window), the specific energy at a section
 upstream and downstream of the jump over time, and the vorticity field, and compares the
 corrugated beds with the smooth one (:func:`claim_rows`, :func:`paper_claims`). The smooth
@@ -307,8 +306,7 @@ def high_vorticity_threshold(y1: float, v1: float, g: float = 9.81) -> float:
 
 class VorticityProbe:
     """Callback fn(sim) for :func:`sph.scenarios.flume.run_flume`'s ``snapshots``: the area of
-    |omega| >
-    ``threshold`` [m^2 per m width] at each call from ``t_from`` [s] on, on the grid of
+    |omega| > ``threshold`` [m^2 per m width] at each call from ``t_from`` [s] on, on the grid of
     :func:`sph.scenarios.flume.final_fields` (spacing dx, from the lowest bed point to 1.5 y_t)."""
 
     def __init__(self, flume: Any, t_from: float, threshold: float) -> None:

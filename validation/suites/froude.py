@@ -122,8 +122,7 @@ def run_sph_point(f1: float, particles_per_y1: float, t_end: float, average: flo
     dict
         The shape of the report's ``sph_default`` result: ``dx, particles_per_y1, t_end,
         average, viscosity, scene`` and ``summary`` (the :class:`sph.scenarios.flume.FlumeRun`
-        summary
-        plus ``y1_injected``, ``F1_nominal``, ``target_toe``, ``y2_belanger_nominal``), or
+        summary plus ``y1_injected``, ``F1_nominal``, ``target_toe``, ``y2_belanger_nominal``), or
         ``error`` (the health check's message, or why the measurement failed) and
         ``wall_time_s`` for a failed run.
     """

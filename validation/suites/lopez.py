@@ -1,8 +1,8 @@
 """The source paper's validation case in SPH: the Lopez et al. (2010) reservoir release.
 
 :func:`lopez_suite` runs ``data/scenes/lopez2010.toml`` (:mod:`sph.scenarios.reservoir`),
-optionally at
-a coarser spacing and a shorter time for a quick report, and compares y1, v1, F1 and y2 at
+optionally at a coarser spacing and a shorter time for a quick report, and compares y1, v1, F1 and
+y2 at
 5, 10, 15 and 20 s with the source paper's Table 1 (``data/lopez2010_table1.csv``: its SPH1
 and SPH2 columns and Belanger's y2 of its y1, F1). :func:`plot_lopez` draws y2(t) with the
 paper's points and the free-surface profiles at the table times (the paper's Figs. 4 and 5).

@@ -70,8 +70,8 @@ SPH_NOISE_FACTOR = 3.0
 #: walls still. A rise above its running minimum by more than this fraction of the potential
 #: energy the collapse can release (1.6 rho0 g a^3) in a run that finished is flagged. The
 #: health check has its own energy check (sph.engine.simulation.ENERGY_GROWTH_TOLERANCE: 0.5 % of
-# the
-#: energy above the lowest state, 1.19-1.22x this scale here, every 50 steps); this one, sampled
+# the : energy above the lowest state, 1.19-1.22x this scale here, every 50 steps); this one,
+# sampled
 #: every 0.05 s, checks that check. Measured (docs/validation.md): 0 for every finished run at
 #: CFL <= 0.4 (a/10, a/20, a/40); 6-20 % in the runs at CFL 0.5-0.6 (a/10) that finished before
 #: the health check had its energy check; 12-23 % in runs at CFL 0.6 before it stopped them.
