@@ -203,7 +203,7 @@ def _gmsh_model(where: str, suffix: str) -> Iterator[Any]:
         import gmsh
     except (ImportError, OSError) as exc:  # OSError: the package is there, its library is not
         raise InputError(f"{where}: reading a {suffix} file needs gmsh; "
-                                  f"{GMSH_HINT}") from exc
+                         f"{GMSH_HINT}") from exc
     own = not gmsh.isInitialized()
     if own:
         gmsh.initialize(readConfigFiles=False, interruptible=False)

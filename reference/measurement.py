@@ -86,11 +86,11 @@ def finite_array(value: ArrayLike, name: str, n: int | None = None) -> NDArray[n
         raise InputError(f"{name} must be a 1D array, got shape {a.shape}")
     if n is not None and a.shape[0] != n:
         raise InputError(f"{name} must have {n} entries (one per particle), got "
-                                  f"{a.shape[0]}")
+                         f"{a.shape[0]}")
     bad = np.flatnonzero(~np.isfinite(a))
     if bad.size:
         raise InputError(f"{name} has a non-finite entry at index {bad[0]} "
-                                  f"({a[bad[0]]!r})")
+                         f"({a[bad[0]]!r})")
     return a
 
 
@@ -124,7 +124,7 @@ def valid_columns(x_centres: ArrayLike, depth_: ArrayLike) -> tuple[NDArray[np.f
     d = np.asarray(depth_, dtype=np.float64)
     if d.shape != xc.shape:
         raise InputError(f"depth must have the shape of x_centres {xc.shape}, got "
-                                  f"{d.shape}")
+                         f"{d.shape}")
     ok = np.isfinite(d)
     return xc[ok], d[ok]
 
@@ -419,7 +419,7 @@ def _mean_profile(x: ArrayLike, values: ArrayLike, name: str
         raise InputError(f"{name} must have the shape of x {xc.shape}, got {v.shape}")
     if np.any(np.isinf(v)):
         raise InputError(f"{name} has an infinite entry (NaN marks a column without "
-                                  "samples)")
+                         "samples)")
     ok = np.isfinite(v)
     return xc[ok], v[ok]
 
@@ -497,7 +497,7 @@ def rise_end(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float, *,
         if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
     if dat.shape != xc.shape:
         raise InputError(f"datum must be a level in m or an array of the shape of x "
-                                  f"{xc.shape}")
+                         f"{xc.shape}")
     b = real_scalar(band, "band", "relative depth band", positive=True)
     if not b < 1.0:
         raise InputError(f"band must lie in (0, 1), got {band!r}")
@@ -577,7 +577,7 @@ def levelling_point(x: ArrayLike, eta: ArrayLike, datum: ArrayLike, x_toe: float
         if np.ndim(datum) == 0 else np.asarray(datum, dtype=np.float64)
     if dat.shape != xc.shape or not np.all(np.isfinite(dat)):
         raise InputError(f"datum must be a finite level in m or an array of the "
-                                  f"shape of x {xc.shape}")
+                         f"shape of x {xc.shape}")
     b = real_scalar(band, "band", "relative depth band", positive=True)
     if b >= 1.0:
         raise InputError(f"band must lie in (0, 1), got {b!r}")
@@ -739,7 +739,7 @@ def steady_window(t: ArrayLike, series: ArrayLike, window: float, rel_tol: float
     mm = real_scalar(max_missing, "max_missing", "NaN fraction")
     if rt < 0.0 or at < 0.0 or not 0.0 <= mm < 1.0:
         raise InputError(f"need rel_tol >= 0, abs_tol >= 0 and 0 <= max_missing < 1, "
-                                  f"got {rt!r}, {at!r}, {mm!r}")
+                         f"got {rt!r}, {at!r}, {mm!r}")
     n = ta.size
     ok = np.isfinite(s)
     csum = np.concatenate(([0.0], np.cumsum(np.where(ok, s, 0.0))))

@@ -106,7 +106,7 @@ def check_ranges(args: argparse.Namespace) -> None:
             name = "--froude (F1)" if dest == "froude" else f"--{dest.replace('_', '-')}"
             why = ": F1 <= 1 is a subcritical inflow, no jump" if dest == "froude" else ""
             raise InputError(f"{name} = {value!r} must be finite and "
-                                      f"{rng}{_UNITS.get(dest, '')}{why}")
+                             f"{rng}{_UNITS.get(dest, '')}{why}")
 
 
 def _inflow(args: argparse.Namespace) -> tuple[float, float]:
@@ -122,7 +122,7 @@ def _inflow(args: argparse.Namespace) -> tuple[float, float]:
         raise InputError(f"y1 must be a positive finite depth in m, got {args.y1}")
     if not (math.isfinite(args.froude) and args.froude > 0):
         raise InputError(f"F1 (--froude) must be a positive finite number, got "
-                                  f"{args.froude}")
+                         f"{args.froude}")
     return args.y1, float(velocity_from_froude(args.froude, args.y1, GRAVITY))
 
 
@@ -132,7 +132,7 @@ def jump_result(args: argparse.Namespace) -> dict[str, Any]:
     y1, v1 = _inflow(args)
     if args.bed != "smooth" and args.method != "sph":
         raise InputError(f"--bed {args.bed} needs --method sph (Belanger and the 1D "
-                                  "model have a flat bed)")
+                         "model have a flat bed)")
     if args.method == "sph":
         return _jump_sph(args, y1, v1)
     for name in ("dx", "t_end", "stop"):
@@ -291,7 +291,7 @@ def _with_stop(case: Any, args: argparse.Namespace) -> Any:
         return case
     if getattr(args, "resume", None):
         raise InputError("--t-end and --stop set up a new run; a resumed run keeps "
-                                  "its checkpoint's")
+                         "its checkpoint's")
     return replace(case, sph=replace(case.sph, **given))
 
 
@@ -305,7 +305,7 @@ def _checkpoint_options(args: argparse.Namespace) -> dict[str, float | None]:
             continue
         if not (math.isfinite(v) and v >= 0):
             raise InputError(f"--{name.replace('_', '-')} = {v!r} must be >= 0 "
-                                      "(s; 0 = off)")
+                             "(s; 0 = off)")
         out[key] = None if v == 0 else v
     return out
 
@@ -380,7 +380,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     if args.quick and args.suite not in (None, "quick"):
         raise InputError(f"--quick (deprecated: --suite quick) contradicts --suite "
-                                  f"{args.suite}")
+                         f"{args.suite}")
     if args.quick:
         sys.stderr.write("hjump: --quick is deprecated; use --suite quick\n")
     suite_name = args.suite or "quick"

@@ -70,7 +70,7 @@ def parse_methods(text: str | None) -> list[str]:
     for n in names:
         if n not in METHODS:
             raise InputError(f"--methods: unknown method {n!r}; use a comma-separated "
-                                      f"list of {', '.join(METHODS)}")
+                             f"list of {', '.join(METHODS)}")
     if len(set(names)) != len(names):
         raise InputError(f"--methods {text!r} names a method twice")
     if not names:

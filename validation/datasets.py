@@ -75,5 +75,5 @@ def corrugated_bed_findings(data_dir: Path = DATA_DIR) -> Dataset:
         from reference.errors import InputError
 
         raise InputError(f"corrugated-bed findings not found at {path} (a copy of "
-                                  "../shared/data/corrugated_bed_findings.csv)")
+                         "../shared/data/corrugated_bed_findings.csv)")
     return load(CORRUGATED_FINDINGS, data_dir)

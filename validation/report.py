@@ -323,7 +323,7 @@ def suite_plan(suite_name: str = "quick", log: bool = False) -> list[Suite]:
         from reference.errors import InputError
 
         raise InputError(f"report suite {suite_name!r} must be one of "
-                                  f"{', '.join(SUITES)}")
+                         f"{', '.join(SUITES)}")
     quick = suite_name == "quick"
     stoker_cells = [50, 100, 200] if quick else [100, 200, 400, 800]
 

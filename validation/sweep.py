@@ -84,7 +84,7 @@ def _flatten(where: str, table: dict[str, Any], prefix: str = "") -> dict[str, A
         path = f"{prefix}.{k}" if prefix else k
         if any(not part.strip() for part in path.split(".")):
             raise InputError(f"[{where}] key {path!r} has an empty part; write "
-                                      "dotted keys like \"inflow.F1\"")
+                             "dotted keys like \"inflow.F1\"")
         if isinstance(v, dict):
             out.update(_flatten(where, v, path))
         else:
@@ -122,7 +122,7 @@ def apply_key(d: dict[str, Any], dotted: str, value: Any) -> None:
         nxt = node.setdefault(part, {})
         if not isinstance(nxt, dict):
             raise InputError(f"key {dotted!r}: {'.'.join(parts[:i + 1])} is a value, "
-                                      "not a table")
+                             "not a table")
         node = nxt
     leaf = parts[-1]
     table = ".".join(parts[:-1])
@@ -259,12 +259,12 @@ def load_sweep(path: str | Path) -> Sweep:
             data = tomllib.load(fh)
     except OSError as exc:
         raise InputError(f"{source}: cannot read the sweep file ({exc.strerror})"
-                                  ) from exc
+                         ) from exc
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{source}: not valid TOML: {exc}") from exc
     except UnicodeDecodeError as exc:  # TOML is UTF-8 text
         raise InputError(f"{source}: not valid TOML: not UTF-8 text (byte "
-                                  f"{exc.start})") from exc
+                         f"{exc.start})") from exc
     return sweep_from_dict(data, source=source, root=Path(path).parent,
                            default_name=Path(path).stem)
 
@@ -301,7 +301,7 @@ def sweep_from_dict(d: dict[str, Any], source: str = "<dict>", root: str | Path 
     except InputError as exc:
         msg = str(exc)
         raise InputError(msg if msg.startswith(source) else f"{source}: {msg}"
-                                  ) from exc
+                         ) from exc
 
 
 def _build(d: dict[str, Any], source: str, root: Path, default_name: str) -> Sweep:
@@ -317,7 +317,7 @@ def _build(d: dict[str, Any], source: str, root: Path, default_name: str) -> Swe
     methods = d.get("methods")
     if not isinstance(methods, list) or not methods:
         raise InputError(f"methods = {methods!r} must be a non-empty list, e.g. "
-                                  f"[\"belanger\", \"swe1d\"] (of {', '.join(METHODS)})")
+                         f"[\"belanger\", \"swe1d\"] (of {', '.join(METHODS)})")
     for m in methods:
         if m not in METHODS:
             raise InputError(f"methods: {m!r} is not one of {', '.join(METHODS)}")
@@ -328,17 +328,17 @@ def _build(d: dict[str, Any], source: str, root: Path, default_name: str) -> Swe
     for k, values in vary.items():
         if not isinstance(values, list) or not values:
             raise InputError(f"[vary] {k} = {values!r} must be a non-empty list of "
-                                      "values")
+                             "values")
         canon = [_canon(v) for v in values]
         if len(set(canon)) != len(canon):
             raise InputError(f"[vary] {k} = {values!r} repeats a value")
         if any(isinstance(v, list) for v in values):
             raise InputError(f"[vary] {k}: a value may be a number, string, boolean "
-                                      "or table, not a list")
+                             "or table, not a list")
     for k in fixed:
         if isinstance(fixed[k], list):
             raise InputError(f"[set] {k} = {fixed[k]!r}: a list is not a scene value "
-                                      "(lists of values to sweep go in [vary])")
+                             "(lists of values to sweep go in [vary])")
     keys = list(fixed) + list(vary)
     for a, b in itertools.permutations(keys, 2):
         if a == b or b.startswith(a + "."):
@@ -378,7 +378,7 @@ def _bases(base: Any) -> list[str]:
     items = base if isinstance(base, list) else [base]
     if not items or not all(isinstance(b, str) and b.strip() for b in items):
         raise InputError(f"base = {base!r} must be a scene file (a path relative to "
-                                  "the sweep file) or a non-empty list of them")
+                         "the sweep file) or a non-empty list of them")
     if len(set(items)) != len(items):
         raise InputError(f"base = {base!r} names a file twice")
     return items
@@ -483,7 +483,7 @@ class SweepRun:
 def _check_cluster(scheduler: str | None, workers: int | None) -> None:
     if scheduler is not None and workers is not None:
         raise InputError("--workers sets the LocalCluster; an existing cluster "
-                                  "(--scheduler) has its own workers")
+                         "(--scheduler) has its own workers")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or workers < 1):
         raise InputError(f"--workers = {workers!r} must be an integer >= 1")
@@ -497,7 +497,7 @@ def _client(scheduler: str | None, workers: int | None, n_pending: int) -> tuple
             return Client(scheduler, timeout="20s"), None
         except (OSError, TimeoutError) as exc:
             raise InputError(f"cannot reach the Dask scheduler at {scheduler!r}: "
-                                      f"{exc}") from exc
+                             f"{exc}") from exc
     n = workers if workers is not None else (os.cpu_count() or 1)
     # Ctrl-C reaches the whole process group: the worker processes inherit an ignored SIGINT,
     # so only the client stops (keeping what finished) and closes them, without tracebacks

@@ -149,7 +149,7 @@ class MixingLength:
             val = getattr(self, key)
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
                 raise InputError(f"mixing length: {key} = {val!r} must be a positive "
-                                          "number")
+                                 "number")
 
     def terms(self, q: float) -> ViscousTerms:
         """Viscous terms (`q` unused: the eddy viscosity is per particle)."""

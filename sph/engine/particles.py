@@ -109,7 +109,7 @@ def fluid_block(x0: float, y0: float, width: float, height: float, dx: float, rh
     ny = int(round(height / dx))
     if nx < 1 or ny < 1:
         raise InputError(f"a fluid block of {width} m x {height} m holds no particle "
-                                  f"at dx = {dx} m")
+                         f"at dx = {dx} m")
     xs = x0 + (np.arange(nx) + 0.5) * dx
     ys = y0 + (np.arange(ny) + 0.5) * dx
     xx, yy = np.meshgrid(xs, ys, indexing="xy")

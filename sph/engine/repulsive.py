@@ -241,7 +241,7 @@ def offset_polyline(points: np.ndarray, distance: float, normal_side: int = +1) 
     length = np.hypot(seg[:, 0], seg[:, 1])
     if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 2 or np.any(length == 0.0):
         raise InputError("offset_polyline: points must be (m >= 2, 2) with distinct "
-                                  "consecutive vertices")
+                         "consecutive vertices")
     n = normal_side * np.stack([-seg[:, 1], seg[:, 0]], axis=1) / length[:, None]
     shift = np.empty_like(pts)
     shift[0], shift[-1] = n[0], n[-1]
@@ -287,7 +287,7 @@ def wall_polyline(points: np.ndarray, db: float, normal_side: int = +1
     if pts.ndim != 2 or pts.shape[0] < 2 or np.any(length == 0.0) \
             or not np.all(np.isfinite(pts)):
         raise InputError("wall_polyline: points must be finite, (m >= 2, 2), with "
-                                  "distinct consecutive vertices")
+                         "distinct consecutive vertices")
     cum = np.concatenate([[0.0], np.cumsum(length)])
     total = float(cum[-1])
     m = max(1, math.ceil(total / db - 1.0e-9))

@@ -156,7 +156,7 @@ def standoff(depth: float, scheme: Scheme, threads: int | None = None) -> float:
     rows = round(depth / scheme.dx) if math.isfinite(depth) else 0
     if rows < 3:
         raise InputError(f"standoff: depth = {depth!r} m must hold >= 3 rows of "
-                                  f"dx = {scheme.dx:g} m")
+                         f"dx = {scheme.dx:g} m")
     if rows > STRIP_ROWS:
         coarse = replace(scheme, dx=scheme.dx * rows / STRIP_ROWS)
         out = standoff(coarse.dx * STRIP_ROWS, coarse, threads) * scheme.dx / coarse.dx

@@ -176,10 +176,10 @@ class Scheme:
         kernel_kind(self.kernel)
         if self.density_diffusion not in ("molteni", "fourtakas"):
             raise InputError(f"density_diffusion must be 'molteni' or 'fourtakas', "
-                                      f"got {self.density_diffusion!r}")
+                             f"got {self.density_diffusion!r}")
         if self.wall_pressure not in ("continuity", "extrapolated"):
             raise InputError(f"wall_pressure must be 'continuity' or 'extrapolated', "
-                                      f"got {self.wall_pressure!r}")
+                             f"got {self.wall_pressure!r}")
         smoothing_length(self.dx, self.h_over_dx)
         if int(self.mls_every) != self.mls_every or self.mls_every < 0:
             raise InputError(f"mls_every must be an integer >= 0, got {self.mls_every}")
@@ -323,7 +323,7 @@ class Simulation:
         self.extrapolate_walls = scheme.wall_pressure == "extrapolated"
         if domain.periodic and scheme.mls_every:
             raise InputError("the MLS density filter does not handle periodic domains "
-                                      "yet: set mls_every = 0 there")
+                             "yet: set mls_every = 0 there")
         cell = CELL_OVER_H * h
         if domain.periodic:
             # cells tile the period exactly (no margin) so the stencil can wrap; no cell may
@@ -332,8 +332,8 @@ class Simulation:
             need = 2 * stencil_reach(2.0 * h, domain.period_x / max(ncx, 1)) + 1
             if ncx < need:
                 raise InputError(f"period_x = {domain.period_x} m must hold at least "
-                                          f"{need} cells of {cell:.3g} m (= 2.5 times the kernel "
-                                          f"support 2h = {2 * h:.3g} m)")
+                                 f"{need} cells of {cell:.3g} m (= 2.5 times the kernel "
+                                 f"support 2h = {2 * h:.3g} m)")
             full = CellGrid.covering(domain.xmin, domain.xmax, domain.ymin - margin,
                                      domain.ymax + margin, cell)
             self.grid = CellGrid(domain.xmin, full.ymin, domain.period_x / ncx, ncx, full.ncy)

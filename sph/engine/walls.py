@@ -48,17 +48,17 @@ def _check_points(points: np.ndarray, dx: float) -> np.ndarray:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise InputError(f"points must be an (m, 2) array of vertices in m, got shape "
-                                  f"{pts.shape}")
+                         f"{pts.shape}")
     if pts.shape[0] < 2:
         raise InputError(f"points must hold at least 2 vertices of the wall polyline, "
-                                  f"got {pts.shape[0]}")
+                         f"got {pts.shape[0]}")
     if not np.all(np.isfinite(pts)):
         raise InputError("points (wall polyline vertices in m) contain NaN or inf")
     seg = np.hypot(*np.diff(pts, axis=0).T)
     bad = np.flatnonzero(seg <= 1e-9 * dx)
     if bad.size:
         raise InputError(f"wall polyline segment {bad[0]} has zero length (vertices "
-                                  f"{bad[0]} and {bad[0] + 1} coincide); remove duplicates")
+                         f"{bad[0]} and {bad[0] + 1} coincide); remove duplicates")
     return pts
 
 
@@ -200,7 +200,7 @@ def polyline_walls(points: np.ndarray, dx: float, rho0: float, layers: int = 3,
         raise InputError(f"rho0 must be a positive density in kg/m^3, got {rho0}")
     if surface is not None and not (np.isfinite(c0) and c0 > 0):
         raise InputError(f"c0 must be a positive speed of sound in m/s for a "
-                                  f"hydrostatic density, got {c0}")
+                         f"hydrostatic density, got {c0}")
     pts = _check_points(points, dx)
     seg = np.diff(pts, axis=0)
     lengths = np.hypot(seg[:, 0], seg[:, 1])
@@ -214,7 +214,7 @@ def polyline_walls(points: np.ndarray, dx: float, rho0: float, layers: int = 3,
     rev = np.flatnonzero((dot < 0) & (np.abs(cross) < 1e-9))
     if rev.size:
         raise InputError(f"wall polyline reverses direction at vertex {rev[0] + 1}; "
-                                  f"a zero-thickness spike has no inside")
+                         f"a zero-thickness spike has no inside")
     xs, ys, nxs, nys = [], [], [], []
     for k in range(int(layers)):
         d = (k + 0.5) * dx

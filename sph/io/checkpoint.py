@@ -234,7 +234,7 @@ def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored
     path = Path(folder) / CHECKPOINT_FILE
     if not path.is_file():
         raise InputError(f"--resume {folder}: no {CHECKPOINT_FILE} there (a run "
-                                  f"writes one when given --out)")
+                         f"writes one when given --out)")
     try:
         with open(path, "rb") as fh:
             obj = pickle.load(fh)  # noqa: S301 (the user's own checkpoint; module docstring)
@@ -242,10 +242,10 @@ def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored
         sim, state, extra = obj["sim"], obj["state"], obj["extra"]
     except Exception as exc:  # noqa: BLE001 (any failure means the same to the user)
         raise InputError(f"--resume {folder}: {CHECKPOINT_FILE} is unreadable "
-                                  f"({type(exc).__name__}: {exc})") from exc
+                         f"({type(exc).__name__}: {exc})") from exc
     if not isinstance(header, dict) or header.get("format") != _MAGIC:
         raise InputError(f"--resume {folder}: {CHECKPOINT_FILE} is not an hjump "
-                                  "checkpoint")
+                         "checkpoint")
     if header.get("version") != _FORMAT or header.get("hjump") != software_version():
         raise InputError(
             f"--resume {folder}: the checkpoint was written by hjump {header.get('hjump')} "
@@ -254,7 +254,7 @@ def load_checkpoint(folder: str | Path, kind: str | tuple[str, ...]) -> Restored
     kinds = (kind,) if isinstance(kind, str) else kind
     if header.get("kind") not in kinds:
         raise InputError(f"--resume {folder}: the checkpoint is of a "
-                                  f"{header.get('kind')} run, not a {' or '.join(kinds)} run")
+                         f"{header.get('kind')} run, not a {' or '.join(kinds)} run")
     return Restored(header, sim, state, extra)
 
 

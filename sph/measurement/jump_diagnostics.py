@@ -117,7 +117,7 @@ def _kind(kind: ArrayLike, n: int) -> NDArray[np.bool_]:
     k = np.asarray(kind)
     if k.ndim != 1 or k.shape[0] != n or not np.issubdtype(k.dtype, np.integer):
         raise InputError(f"kind must be a 1D integer array with {n} entries (FLUID = "
-                                  f"{FLUID}), got {k.dtype} {k.shape}")
+                         f"{FLUID}), got {k.dtype} {k.shape}")
     return k == FLUID
 
 
@@ -163,7 +163,7 @@ def _bed_function(bed_z: BedLike) -> Callable[[NDArray[np.float64]], NDArray[np.
                 z = np.broadcast_to(z, x.shape).copy()  # a constant-returning callable is fine
             except (TypeError, ValueError) as exc:
                 raise InputError(f"bed_z(x) must return elevations [m] of the shape "
-                                          f"of x {x.shape}: {exc}") from exc
+                                 f"of x {x.shape}: {exc}") from exc
             if not np.all(np.isfinite(z)):
                 raise InputError("bed_z(x) returned a non-finite elevation")
             return z
@@ -178,7 +178,7 @@ def _bed_function(bed_z: BedLike) -> Callable[[NDArray[np.float64]], NDArray[np.
         z0 = real_scalar(bed_z, "bed_z", "a constant bed elevation in m")
         return lambda x: np.full(np.shape(x), z0)
     raise InputError(f"bed_z must be a callable z(x), a level in m or a pair (xb, zb) "
-                              f"of arrays, got {bed_z!r}")
+                     f"of arrays, got {bed_z!r}")
 
 
 def crest_level(bed_z: BedLike, x_lo: float, x_hi: float, dx: float) -> float:
@@ -646,13 +646,13 @@ def jump_measures(profile: DepthProfile | tuple[ArrayLike, ArrayLike], y1_sectio
             xc, d = profile
         except (TypeError, ValueError) as exc:
             raise InputError("profile must be a DepthProfile or (x_centres, depth)"
-                                      ) from exc
+                             ) from exc
     xv, dv = valid_columns(xc, d)
     x1 = real_scalar(y1_section, "y1_section", "upstream section in m")
     x2 = real_scalar(y2_section, "y2_section", "downstream section in m")
     if x2 <= x1:
         raise InputError(f"y2_section = {x2!r} m must lie downstream of y1_section = "
-                                  f"{x1!r} m")
+                         f"{x1!r} m")
     g_f = real_scalar(g, "g", "gravity in m/s^2", positive=True)
     qs = np.atleast_1d(np.asarray(q, dtype=np.float64))
     if qs.shape not in ((1,), (2,)):
@@ -847,7 +847,7 @@ def vorticity_grid(x: ArrayLike, y: ArrayLike, u: ArrayLike, v: ArrayLike, rho: 
     smin = real_scalar(shepard_min, "shepard_min", "Shepard sum threshold", positive=True)
     if kernel not in (0, 1) or isinstance(kernel, bool):
         raise InputError(f"kernel must be WENDLAND_C2 (0) or CUBIC_SPLINE (1), got "
-                                  f"{kernel!r}")
+                         f"{kernel!r}")
     uf = ua[fluid]
     vf = va[fluid]
     if uf.size:
@@ -988,7 +988,7 @@ class SpecificEnergySeries:
         tf = real_scalar(t, "t", "time in s")
         if self._t and tf <= self._t[-1]:
             raise InputError(f"t = {tf!r} s must be later than the previous state "
-                                      f"({self._t[-1]!r} s)")
+                             f"({self._t[-1]!r} s)")
         f = section_flow(x, y, u, kind, mass, self.x_section, self.dx, self.bed_z, rho=rho,
                          **self.section_kw)
         d, q = f["depth"], f["discharge"]
@@ -1064,7 +1064,7 @@ def surface_velocity(x: ArrayLike, y: ArrayLike, u: ArrayLike, kind: ArrayLike,
     surf = np.asarray(eta, dtype=np.float64)
     if surf.shape != (m,):
         raise InputError(f"eta must have one entry per column ({m}), got shape "
-                                  f"{surf.shape}")
+                         f"{surf.shape}")
     w = real_scalar(band, "band", "surface layer thickness in m", positive=True)
     k = np.searchsorted(edges, xa, side="right") - 1
     ok = fluid & (k >= 0) & (k < m)
@@ -1092,7 +1092,7 @@ def _grad_factors(kernel: int, r: NDArray[np.float64], h: float) -> NDArray[np.f
                 q < 1.0, -3.0 + 2.25 * q, -0.75 * np.clip(2.0 - q, 0.0, None) ** 2 / q)
     else:
         raise InputError(f"kernel must be WENDLAND_C2 ({WENDLAND_C2}) or "
-                                  f"CUBIC_SPLINE ({CUBIC_SPLINE}), got {kernel!r}")
+                         f"CUBIC_SPLINE ({CUBIC_SPLINE}), got {kernel!r}")
     return np.where((r > 0.0) & (q < 2.0), f, 0.0)
 
 

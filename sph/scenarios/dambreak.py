@@ -95,10 +95,10 @@ class DamBreak:
     def __post_init__(self) -> None:
         if self.viscosity not in VISCOSITY_MODELS:
             raise InputError(f"viscosity must be one of {', '.join(VISCOSITY_MODELS)}, "
-                                      f"got {self.viscosity!r}")
+                             f"got {self.viscosity!r}")
         if self.boundary not in BOUNDARIES:
             raise InputError(f"boundary must be one of {', '.join(BOUNDARIES)}, got "
-                                      f"{self.boundary!r}")
+                             f"{self.boundary!r}")
         for name in ("settle_time", "settle_tau"):
             val = getattr(self, name)
             if not (math.isfinite(val) and val > 0):

@@ -242,20 +242,20 @@ class Flume:
                 raise InputError(f"flume: {name} = {val!r} must be a positive number")
         if self.viscosity not in VISCOSITIES:
             raise InputError(f"flume: viscosity = {self.viscosity!r} must be one of "
-                                      f"{', '.join(VISCOSITIES)}")
+                             f"{', '.join(VISCOSITIES)}")
         if self.viscosity == "eddy" and self.bed is not None:
             warnings.warn(EDDY_ON_A_BED, UserWarning, stacklevel=3)
         if self.outlet_depth not in OUTLET_DEPTHS:
             raise InputError(f"flume: outlet_depth = {self.outlet_depth!r} must be one "
-                                      f"of {', '.join(OUTLET_DEPTHS)}")
+                             f"of {', '.join(OUTLET_DEPTHS)}")
         if not (0.0 < self.pool_fraction <= 5.0):
             raise InputError(f"flume: pool_fraction = {self.pool_fraction} not in (0, 5]")
         if self.boundary not in BOUNDARIES:
             raise InputError(f"flume: boundary = {self.boundary!r} must be one of "
-                                      f"{', '.join(BOUNDARIES)}")
+                             f"{', '.join(BOUNDARIES)}")
         if self.boundary == "repulsive" and self.wall_pressure != "continuity":
             raise InputError("flume: wall_pressure = 'extrapolated' needs dynamic "
-                                      "boundary particles (repulsive walls carry no pressure)")
+                             "boundary particles (repulsive walls carry no pressure)")
         self.scheme()  # the scheme's own checks (mls_every, ...)
 
     # -- derived quantities ------------------------------------------------------------------

@@ -249,7 +249,7 @@ class OpenBoundaries:
             raise InputError(f"open boundaries: columns = {self.columns} must be >= 3")
         if self.outlet_depth not in OUTLET_DEPTHS:
             raise InputError(f"open boundaries: outlet_depth = {self.outlet_depth!r} "
-                                      f"must be one of {', '.join(OUTLET_DEPTHS)}")
+                             f"must be one of {', '.join(OUTLET_DEPTHS)}")
         rows = max(1, round(self.y1 / self.dx))
         self.rows_y = self.bed_in + (np.arange(rows) + 0.5) * self.dx
         self.rows_rho = hydrostatic_density(self.bed_in + rows * self.dx - self.rows_y,

@@ -100,7 +100,7 @@ def _positive(name: str, value: float) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float) or not (
             math.isfinite(value) and value > 0):
         raise InputError(f"reservoir release: {name} = {value!r} must be a positive "
-                                  "number")
+                         "number")
 
 
 @dataclass(frozen=True)
@@ -200,8 +200,8 @@ class ReservoirRelease:
                 raise InputError(f"reservoir release: {name} = {val!r} must be >= 0")
         if self.viscosity not in VISCOSITY_MODELS:
             raise InputError(f"reservoir release: viscosity = {self.viscosity!r} must "
-                                      f"be one of {', '.join(VISCOSITY_MODELS)} (the 'eddy' "
-                                      "closure is the jump flume's)")
+                             f"be one of {', '.join(VISCOSITY_MODELS)} (the 'eddy' "
+                             "closure is the jump flume's)")
         if self.opening >= self.depth:
             raise InputError(
                 f"reservoir release: gate opening {self.opening} m must be below the still-water "
@@ -829,14 +829,14 @@ def reservoir_from_case(case: Case, **overrides: Any) -> ReservoirRelease:
     num = case.sph
     if sc.reservoir is None or sc.gate is None:
         raise InputError(f"scene {sc.name!r}: the reservoir release needs a "
-                                  "[reservoir] and a [gate]")
+                         "[reservoir] and a [gate]")
     if sc.control.kind != "weir" or sc.control.height is None:
         raise InputError(
             f"scene {sc.name!r}: the SPH reservoir release ends in a weir; [control] kind = "
             f"{sc.control.kind!r} is not modelled with a [reservoir]: use kind = 'weir'")
     if not sc.bed.is_smooth:
         raise InputError(f"scene {sc.name!r}: the SPH reservoir release has a smooth "
-                                  "bed; remove [bed] or use an [inflow] scene")
+                         "bed; remove [bed] or use an [inflow] scene")
     if num.boundary != "dynamic":
         raise InputError(
             f"scene {sc.name!r}: [numerics.sph] boundary = {num.boundary!r}: the reservoir "

@@ -63,17 +63,17 @@ class HydrostaticTank:
                 raise InputError(f"{name} must be a positive length in m, got {val}")
         if self.boundary not in ("dynamic", "repulsive"):
             raise InputError(f"boundary must be dynamic or repulsive, got "
-                                      f"{self.boundary!r}")
+                             f"{self.boundary!r}")
         if self.settle_time is not None and not (math.isfinite(self.settle_time)
                                                  and self.settle_time >= 0):
             raise InputError(f"settle_time must be >= 0 (units of sqrt(H/g)), got "
-                                      f"{self.settle_time}")
+                             f"{self.settle_time}")
         if not (math.isfinite(self.settle_tau) and self.settle_tau > 0):
             raise InputError(f"settle_tau must be > 0 (units of sqrt(H/g)), got "
-                                      f"{self.settle_tau}")
+                             f"{self.settle_tau}")
         if self.dx > self.depth / 8:
             raise InputError(f"dx = {self.dx} m leaves fewer than 8 particles over the "
-                                      f"depth {self.depth} m")
+                             f"depth {self.depth} m")
 
     @property
     def c0(self) -> float:

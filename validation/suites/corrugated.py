@@ -145,7 +145,7 @@ def published_ranges(data: Any = None) -> dict[str, Any]:
                 words.append(entry)
         if not vals:
             raise InputError(f"findings: no number for the {label} in any corrugated "
-                                      "row")
+                             "row")
         lo, hi = min(v["value"] for v in vals), max(v["value"] for v in vals)
         if lo == hi:
             lo, hi = lo - ROUNDING_PP, hi + ROUNDING_PP
@@ -454,7 +454,7 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
 
     if not (_finite(t_end, average) and 0 < average < t_end):
         raise InputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
-                                  f"t_end ({t_end!r} s)")
+                         f"t_end ({t_end!r} s)")
     case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater, boundary,
                          mls_every)
     case = with_sph_numerics(case, t_end=t_end, average=average, threads=threads)
