@@ -29,21 +29,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-import matplotlib
-import matplotlib.ticker
 import numpy as np
 
-matplotlib.use("Agg")
-
-from sph.io.atomic import atomic_write_text  # noqa: E402
-from validation.datasets import DATA_DIR  # noqa: E402
-from validation.defaults import FLUME_VISCOSITY, PAPER_CONFIGURATION  # noqa: E402
-from validation.suites import accuracy as accuracy_suite  # noqa: E402
-from validation.suites import froude as froude_suite  # noqa: E402
-from validation.suites import sph_engine as sph_suite  # noqa: E402
-from validation.suites import stability  # noqa: E402
-from validation.suites import swe1d as suite  # noqa: E402
-from validation.tables import table_html, write_csv  # noqa: E402
+from sph.io.atomic import atomic_write_text
+from validation.datasets import DATA_DIR
+from validation.defaults import FLUME_VISCOSITY, PAPER_CONFIGURATION
+from validation.suites import accuracy as accuracy_suite
+from validation.suites import froude as froude_suite
+from validation.suites import sph_engine as sph_suite
+from validation.suites import stability
+from validation.suites import swe1d as suite
+from validation.tables import table_html, write_csv
 
 SUITES = ("quick", "full")
 ROOT = Path(__file__).resolve().parent.parent

@@ -276,11 +276,11 @@ def plot_accuracy(result: Mapping[str, Any], path: str | Path) -> Path:
     -------
     Path
     """
-    import matplotlib
     import matplotlib.ticker
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from validation.plots import pyplot
+
+    plt = pyplot()
 
     d = chart_data(result)
     path = Path(path)

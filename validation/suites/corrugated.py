@@ -35,15 +35,14 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
 import numpy as np
 
 from sph.io.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
+from validation.plots import pyplot
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+plt = pyplot()
 
 BEDS = ("smooth", "triangular", "trapezoidal", "sinusoidal")
 CORRUGATED_BEDS = BEDS[1:]

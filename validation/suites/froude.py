@@ -386,10 +386,9 @@ def plot_froude_suite(result: Mapping[str, Any], path: str | Path) -> Path:
     -------
     Path
     """
-    import matplotlib
+    from validation.plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     d = chart_data(result["rows"])
     path = Path(path)

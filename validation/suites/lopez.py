@@ -143,10 +143,9 @@ def plot_lopez(data: dict[str, Any], out_dir: str | Path) -> list[Path]:
     list of Path
         The files written.
     """
-    import matplotlib
+    from validation.plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -631,10 +631,9 @@ def plot_stability_map(rows: list[dict[str, Any]], path: str | Path, title: str 
     Path
         ``path``.
     """
-    import matplotlib
+    from validation.plots import pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     path = Path(path)
     studies = list(dict.fromkeys(r["study"] for r in rows))
