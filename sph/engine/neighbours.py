@@ -86,6 +86,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -406,6 +407,29 @@ def nearest_image(rx: float, period_x: float) -> float:
 # --- wrapper -----------------------------------------------------------------------------------
 
 
+class CellList(NamedTuple):
+    """A sorted cell list as the pair loops take it (one argument instead of six).
+
+    Attributes
+    ----------
+    cell_start : ndarray of int64, shape (ncx ncy + 1,)
+        Particles of cell c are ``cell_start[c]:cell_start[c + 1]`` of the sorted arrays.
+    xmin, ymin : float
+        Lower-left corner of the grid [m].
+    cell : float
+        Cell side [m].
+    ncx, ncy : int
+        Cells along x and y.
+    """
+
+    cell_start: np.ndarray
+    xmin: float
+    ymin: float
+    cell: float
+    ncx: int
+    ncy: int
+
+
 class NeighbourSearch:
     """Owns the grid and reusable work arrays of the cell-linked-list search.
 
@@ -456,6 +480,12 @@ class NeighbourSearch:
         self.cell_start = np.zeros(grid.ncell + 1, dtype=np.int64)
         self._scratch: dict[np.dtype, np.ndarray] = {}
         self._plan: tuple | None = None  # the arrays of the last sort, checked and grouped
+
+    def cells(self) -> CellList:
+        """The cell list of the last :meth:`sort`, typed as the pair loops compile it."""
+        g = self.grid
+        return CellList(self.cell_start, float(g.xmin), float(g.ymin), float(g.cell),
+                        int(g.ncx), int(g.ncy))
 
     def _check_positions(self, x: np.ndarray, y: np.ndarray) -> int:
         for name, a in (("x", x), ("y", y)):

@@ -33,6 +33,7 @@ are skipped here; their force is added separately.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -40,6 +41,7 @@ from numba import njit, prange
 from sph.engine.kernel import _ALPHA_WENDLAND, FASTMATH, WENDLAND_C2, grad_factor, kernel_w
 from sph.engine.neighbours import (
     PAIR_BLOCK,
+    CellList,
     cell_coords,
     find_neighbours,
     list_capacity,
@@ -293,31 +295,44 @@ def store_rates(i: int, fluid: bool, d_rho: float, vmax: float, a_x: float, a_y:
     power_visc[i] = power if fluid else 0.0
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
-def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
-                 rho: np.ndarray, pr2: np.ndarray, vol: np.ndarray, kind: np.ndarray,
-                 mass: float, h: float, kernel: int, c0: float, alpha: float, delta: float,
-                 eps_xsph: float, nu0: float, period_x: float, gx: float, gy: float,
-                 cell_start: np.ndarray, xmin: float,
-                 ymin: float, cell: float, ncx: int, ncy: int, drho: np.ndarray,
-                 ax: np.ndarray, ay: np.ndarray, xu: np.ndarray, xv: np.ndarray,
-                 visc_max: np.ndarray, power_visc: np.ndarray, work: np.ndarray,
-                 wall_visc: float = 1.0, wall_delta: float = 1.0, hydro_x: float = 0.0,
-                 hydro_y: float = 0.0, vgrad: np.ndarray | None = None,
-                 nu_p: np.ndarray | None = None) -> None:
-    """Rates of change of every particle (arrays sorted by cell).
+class PairInputs(NamedTuple):
+    """What the pair loop reads: the particles' state, arrays of shape (n,) sorted by cell.
 
-    Parameters
+    Attributes
     ----------
-    x, y, u, v, rho : ndarray, shape (n,)
+    x, y, u, v, rho : ndarray of float64
         Positions [m], velocities [m/s], densities [kg/m^3].
-    pr2, vol : ndarray, shape (n,)
+    pr2, vol : ndarray of float64
         p/rho^2 and m/rho per particle (:func:`pressure_terms`).
-    kind : ndarray of int8, shape (n,)
+    kind : ndarray of int8
         FLUID (accelerated), BOUNDARY, INFLOW or OUTFLOW (neighbours; density evolves,
         acceleration written as zero; a BOUNDARY particle sums over its non-BOUNDARY
         neighbours only), REPULSIVE or INACTIVE (skipped; all outputs of an INACTIVE
         particle are zero).
+    nu : ndarray of float64
+        Per-particle kinematic viscosity [m^2/s] (laminar plus eddy, :mod:`sph.engine.closures`),
+        read only when :attr:`PairParams.per_particle_nu` (any 1D float64 array otherwise):
+        nu_ij = (nu_i + nu_j) / 2 between water particles, nu_i across a fluid-wall pair
+        (times `wall_visc`).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    rho: np.ndarray
+    pr2: np.ndarray
+    vol: np.ndarray
+    kind: np.ndarray
+    nu: np.ndarray
+
+
+class PairParams(NamedTuple):
+    """The scheme's constants of the pair loop; build it with :func:`pair_params`, which fixes
+    every field's type, so that the loop compiles once for every caller and closure.
+
+    Attributes
+    ----------
     mass, h : float
         Particle mass [kg/m] and smoothing length [m].
     kernel : int
@@ -328,28 +343,13 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
     nu0 : float
         Laminar kinematic viscosity [m^2/s] (0 = off), Lo & Shao (2002) form:
         a_i += sum_j m_j 4 nu_ij r_ij . grad_i W_ij / ((rho_i + rho_j)(r_ij^2 + eta^2)) v_ij,
-        nu_ij = nu0 unless `nu_p` is given.
+        nu_ij = nu0 unless `per_particle_nu`.
     period_x : float
         Period [m] of a periodic x direction (0 = none). The grid must then tile
         [xmin, xmin + period_x) exactly with ncx >= 3 cells, and distances use the nearest
         periodic image.
     gx, gy : float
         Body force per unit mass (gravity, or a driving force) [m/s^2].
-    cell_start, xmin, ymin, cell, ncx, ncy
-        The cell list of :mod:`sph.engine.neighbours` (any cell side: the stencil reaches
-        ceil(2h / cell) cells to each side).
-    drho, ax, ay : ndarray, shape (n,)
-        Written: d rho/dt [kg/m^3/s], acceleration [m/s^2] (zero for boundary particles).
-    xu, xv : ndarray, shape (n,)
-        Written: XSPH velocity correction [m/s].
-    visc_max : ndarray, shape (n,)
-        Written: max_j |h v_ij . r_ij / (r_ij^2 + eta^2)| [m/s], for the viscous dt limit.
-    power_visc : ndarray, shape (n,)
-        Written: m_i v_i . (viscous acceleration) [W/m], for the energy budget.
-    work : ndarray of float64, shape (>= n, 8)
-        Scratch: each particle's x, y, u, v, rho, p/rho^2, m/rho and viscosity packed in one
-        row (64 bytes, one cache line), so that a neighbour's state is read from one line
-        rather than from eight arrays (docs/sph.md: the pair loop 9-14 % faster).
     wall_visc : float
         Factor on the artificial and laminar viscosity of fluid-wall pairs (1: as between
         fluid particles; 0: a free-slip wall as far as the viscous terms go).
@@ -364,16 +364,104 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         (Fourtakas et al. 2019, to first order in p/B), so that water at rest does not
         diffuse, also where the kernel is truncated (free surface, walls left out). 0 and 0:
         Molteni & Colagrossi (2009).
-    vgrad : ndarray of float64, shape (n, 4), optional
-        Written if given: the velocity gradient du/dx, du/dy, dv/dx, dv/dy [1/s] of each
-        FLUID particle over the same neighbours (:func:`velocity_gradient`; 0 for the other
-        kinds), for the SPS closure (:func:`sph.engine.sps.stress_from_gradient`), which then needs
-        no neighbour search of its own.
-    nu_p : ndarray of float64, shape (n,), optional
-        Per-particle kinematic viscosity [m^2/s] (laminar plus eddy, :mod:`sph.engine.closures`),
-        used instead of `nu0`: nu_ij = (nu_i + nu_j) / 2 between water particles, nu_i across
-        a fluid-wall pair (times `wall_visc`).
+    gradient : bool
+        Write the velocity gradient (:attr:`PairOutputs.vgrad`).
+    per_particle_nu : bool
+        Take each pair's viscosity from :attr:`PairInputs.nu` instead of `nu0`.
     """
+
+    mass: float
+    h: float
+    kernel: int
+    c0: float
+    alpha: float
+    delta: float
+    eps_xsph: float
+    nu0: float
+    period_x: float
+    gx: float
+    gy: float
+    wall_visc: float
+    wall_delta: float
+    hydro_x: float
+    hydro_y: float
+    gradient: bool
+    per_particle_nu: bool
+
+
+def pair_params(*, mass: float, h: float, kernel: int, c0: float, alpha: float, delta: float,
+                eps_xsph: float, nu0: float = 0.0, period_x: float = 0.0, gx: float = 0.0,
+                gy: float = 0.0, wall_visc: float = 1.0, wall_delta: float = 1.0,
+                hydro_x: float = 0.0, hydro_y: float = 0.0, gradient: bool = False,
+                per_particle_nu: bool = False) -> PairParams:
+    """:class:`PairParams` with every field cast to its one type (float, int, bool): an int
+    where a float belongs, or a NumPy scalar, would otherwise compile another copy of the
+    pair loop (about 45 s each)."""
+    f = float
+    return PairParams(f(mass), f(h), int(kernel), f(c0), f(alpha), f(delta), f(eps_xsph),
+                      f(nu0), f(period_x), f(gx), f(gy), f(wall_visc), f(wall_delta),
+                      f(hydro_x), f(hydro_y), bool(gradient), bool(per_particle_nu))
+
+
+class PairOutputs(NamedTuple):
+    """What the pair loop writes, preallocated by the caller (shape (n,) unless said).
+
+    Attributes
+    ----------
+    drho, ax, ay : ndarray of float64
+        d rho/dt [kg/m^3/s], acceleration [m/s^2] (zero for particles that are not FLUID).
+    xu, xv : ndarray of float64
+        XSPH velocity correction [m/s].
+    visc_max : ndarray of float64
+        max_j |h v_ij . r_ij / (r_ij^2 + eta^2)| [m/s], for the viscous dt limit.
+    power_visc : ndarray of float64
+        m_i v_i . (viscous acceleration) [W/m], for the energy budget.
+    vgrad : ndarray of float64, shape (n, 4)
+        Written when :attr:`PairParams.gradient` (any 2D float64 array otherwise): the
+        velocity gradient du/dx, du/dy, dv/dx, dv/dy [1/s] of each FLUID particle over the
+        same neighbours (:func:`velocity_gradient`; 0 for the other kinds), for the SPS and
+        mixing-length closures, which then need no neighbour search of their own.
+    work : ndarray of float64, shape (>= n, 8)
+        Scratch: each particle's x, y, u, v, rho, p/rho^2, m/rho and viscosity packed in one
+        row (64 bytes, one cache line), so that a neighbour's state is read from one line
+        rather than from eight arrays (docs/sph.md: the pair loop 9-14 % faster).
+    """
+
+    drho: np.ndarray
+    ax: np.ndarray
+    ay: np.ndarray
+    xu: np.ndarray
+    xv: np.ndarray
+    visc_max: np.ndarray
+    power_visc: np.ndarray
+    vgrad: np.ndarray
+    work: np.ndarray
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
+def interactions(inp: PairInputs, par: PairParams, cells: CellList, out: PairOutputs) -> None:
+    """Rates of change of every particle (arrays sorted by cell), written into `out`.
+
+    One compiled signature serves every caller: the closures differ in :class:`PairParams`'
+    values (``gradient``, ``per_particle_nu``), not in the arguments' types.
+
+    Parameters
+    ----------
+    inp : PairInputs
+        The particles' state.
+    par : PairParams
+        The scheme's constants (:func:`pair_params`).
+    cells : CellList
+        The cell list of :mod:`sph.engine.neighbours` for the sorted arrays (any cell side:
+        the stencil reaches ceil(2h / cell) cells to each side).
+    out : PairOutputs
+        Written.
+    """
+    x, y, u, v, rho, pr2, vol, kind, nu_p = inp
+    (mass, h, kernel, c0, alpha, delta, eps_xsph, nu0, period_x, gx, gy, wall_visc, wall_delta,
+     hydro_x, hydro_y, gradient, per_particle_nu) = par
+    cell_start, xmin, ymin, cell, ncx, ncy = cells
+    drho, ax, ay, xu, xv, visc_max, power_visc, vgrad, work = out
     n = x.shape[0]
     radius2 = (2.0 * h) ** 2
     reach = stencil_reach(2.0 * h, cell)
@@ -391,7 +479,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
         work[i, 4] = rho[i]
         work[i, 5] = pr2[i]
         work[i, 6] = vol[i]
-        work[i, 7] = nu0 if nu_p is None else nu_p[i]
+        work[i, 7] = nu_p[i] if per_particle_nu else nu0
     for b in prange((n + PAIR_BLOCK - 1) // PAIR_BLOCK):
         # one per work item: no sharing between threads
         nbr = np.empty(cap, np.int64)
@@ -412,7 +500,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                 xu[i] = 0.0
                 xv[i] = 0.0
                 power_visc[i] = 0.0
-                if vgrad is not None:
+                if gradient:
                     vgrad[i, :] = 0.0
                 continue
             # kinds of j that i skips, as a bit mask: repulsive and inactive always, boundary
@@ -435,7 +523,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
                 store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
                             mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
                             power_visc)
-                if vgrad is not None:
+                if gradient:
                     store_gradient(vgrad, i, fluid, buf, m, kernel, h)
                 continue
             # pass 2, any kernel: the pair terms (rx, ry recomputed: cheaper than storing them)
@@ -490,7 +578,7 @@ def interactions(x: np.ndarray, y: np.ndarray, u: np.ndarray, v: np.ndarray,
             store_rates(i, fluid, d_rho, vmax, a_x + avx + gx, a_y + avy + gy, x_u, x_v,
                         mass * (ui * avx + vi * avy), drho, visc_max, ax, ay, xu, xv,
                         power_visc)
-            if vgrad is not None:
+            if gradient:
                 if fluid:  # the general kernel's path gathers only for the gradient
                     gather_neighbours(nbr, m, xi, yi, ui, vi, work, kind, period_x, dc_i,
                                       dcoef_wall, wall_visc, buf, work[i, 7])

@@ -42,8 +42,12 @@ from sph.engine.physics import (
     GAMMA,
     INACTIVE,
     REPULSIVE,
+    PairInputs,
+    PairOutputs,
+    PairParams,
     equation_of_state,
     interactions,
+    pair_params,
     pressure_terms,
 )
 from sph.engine.repulsive import repulsive_forces
@@ -391,6 +395,16 @@ class Simulation:
                          self.ay, self.drho, *extra)
         self.fluid = p.kind == FLUID
 
+    def _pair_params(self, gradient: bool, per_particle_nu: bool) -> PairParams:
+        """The pair loop's constants of this scheme and domain."""
+        s = self.s
+        return pair_params(mass=s.mass, h=s.h, kernel=self.kernel, c0=s.c0, alpha=s.alpha,
+                           delta=s.delta, eps_xsph=s.eps_xsph, nu0=s.nu0,
+                           period_x=self.domain.period_x, gx=s.gravity[0], gy=s.gravity[1],
+                           wall_visc=s.wall_viscosity, wall_delta=s.wall_delta,
+                           hydro_x=self.hydro[0], hydro_y=self.hydro[1], gradient=gradient,
+                           per_particle_nu=per_particle_nu)
+
     def _rates(self, u: np.ndarray, v: np.ndarray, rho: np.ndarray) -> None:
         s, p, g = self.s, self.p, self.grid
         equation_of_state(rho, self.p_arr, s.rho0, s.b)
@@ -408,15 +422,10 @@ class Simulation:
         gradient = s.sps or eddy is not None
         if gradient and self.vgrad.shape[0] != p.n:
             self.vgrad = np.zeros((p.n, 4))
-        interactions(p.x, p.y, u, v, rho, self.pr2, self.vol, p.kind, s.mass, s.h, self.kernel,
-                     s.c0,
-                     s.alpha, s.delta, s.eps_xsph, s.nu0, self.domain.period_x,
-                     s.gravity[0], s.gravity[1],
-                     self.search.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, self.drho,
-                     self.ax, self.ay, self.xu, self.xv, self.visc, self.power, self.work,
-                     s.wall_viscosity, s.wall_delta, self.hydro[0], self.hydro[1],
-                     self.vgrad if gradient else None,
-                     self.nu_p if eddy is not None else None)
+        interactions(PairInputs(p.x, p.y, u, v, rho, self.pr2, self.vol, p.kind, self.nu_p),
+                     self._pair_params(gradient, eddy is not None), self.search.cells(),
+                     PairOutputs(self.drho, self.ax, self.ay, self.xu, self.xv, self.visc,
+                                 self.power, self.vgrad, self.work))
         if eddy is not None:
             eddy.update(p.x, p.y, rho, p.kind, self.vgrad, s.mass, self.nu_p)
         if self.repulsive:

@@ -176,13 +176,14 @@ def run_interactions(ns: NeighbourSearch, x, y, u, v, rho, kind, *, kernel: int,
     pr2 = ref_pressure(rho, RHO0, B) / rho**2
     vol = mass / rho
     out = {k: np.full(n, np.nan) for k in OUTPUTS}
-    g = ns.grid
-    fn(x, y, u, v, rho, pr2, vol, kind, mass, h, kernel, C0, alpha, delta, EPS_XSPH, nu0, period,
-       gx, gy,
-       ns.cell_start, g.xmin, g.ymin, g.cell, g.ncx, g.ncy, out["drho"], out["ax"], out["ay"],
-       out["xu"], out["xv"], out["visc_max"], out["power_visc"], np.full((n, 8), np.nan),
-       wall_visc, wall_delta,
-       hydro[0], hydro[1], None, nu_p)
+    par = ph.pair_params(mass=mass, h=h, kernel=kernel, c0=C0, alpha=alpha, delta=delta,
+                         eps_xsph=EPS_XSPH, nu0=nu0, period_x=period, gx=gx, gy=gy,
+                         wall_visc=wall_visc, wall_delta=wall_delta, hydro_x=hydro[0],
+                         hydro_y=hydro[1], per_particle_nu=nu_p is not None)
+    nu = np.zeros(n) if nu_p is None else nu_p
+    fn(ph.PairInputs(x, y, u, v, rho, pr2, vol, kind, nu), par, ns.cells(),
+       ph.PairOutputs(out["drho"], out["ax"], out["ay"], out["xu"], out["xv"], out["visc_max"],
+                      out["power_visc"], np.zeros((0, 4)), np.full((n, 8), np.nan)))
     return out
 
 
@@ -769,3 +770,27 @@ def test_interactions_laminar_viscosity_and_periodic_x(kernel: int) -> None:
     ref_open, _ = ref_interactions(*(a[np.argsort(perm)] for a in (x, y, u, v, rho, kind)),
                                    kernel=kernel, delta=0.1, nu0=1e-3)
     assert not np.allclose(ref_open["ax"][perm], got["ax"])
+
+
+# --- one compiled pair loop --------------------------------------------------------------------
+
+
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts compiled signatures")
+def test_every_closure_runs_the_one_compiled_pair_loop() -> None:
+    """The flume with each closure (a few steps at 4 particles per y1) and this module's
+    brute-force checks call the pair loop with one argument type: the closures differ in
+    :class:`sph.engine.physics.PairParams`' values, not its types. Each further compiled copy
+    costs 45-55 s of compile on this machine kind (measured cold), which the default test run
+    paid five times before."""
+    from reference.scene import SPH_VISCOSITIES
+    from sph.engine.simulation import Simulation
+    from sph.scenarios.flume import Flume
+
+    for viscosity in SPH_VISCOSITIES:
+        setup = Flume(y1=0.1, v1=4.0 * math.sqrt(9.81 * 0.1), dx=0.1 / 4,
+                      viscosity=viscosity).build()
+        sim = Simulation(setup.particles, setup.scheme, setup.domain,
+                         boundaries=[setup.open_boundaries], eddy=setup.eddy)
+        sim.run(3 * sim._dt())
+        assert sim.stats.n_steps >= 2, viscosity
+    assert len(ph.interactions.signatures) == 1, ph.interactions.signatures

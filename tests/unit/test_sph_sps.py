@@ -203,10 +203,10 @@ def test_gradient_from_the_pair_loop(name: str, period: float) -> None:
     n = x.shape[0]
     vgrad = np.full((n, 4), np.nan)
     out = [np.full(n, np.nan) for _ in range(7)]
-    ph.interactions(x, y, u, v, rho, np.zeros(n), MASS / rho, kind, MASS, H, kernel, 30.0,
-                    0.01, 0.1, 0.5, 0.0, period, 0.0, -9.81, search.cell_start, grid.xmin,
-                    grid.ymin, grid.cell, grid.ncx, grid.ncy, *out, np.zeros((n, 8)), 1.0, 1.0,
-                    0.0, 0.0, vgrad)
+    par = ph.pair_params(mass=MASS, h=H, kernel=kernel, c0=30.0, alpha=0.01, delta=0.1,
+                         eps_xsph=0.5, period_x=period, gy=-9.81, gradient=True)
+    ph.interactions(ph.PairInputs(x, y, u, v, rho, np.zeros(n), MASS / rho, kind, np.zeros(n)),
+                    par, search.cells(), ph.PairOutputs(*out, vgrad, np.zeros((n, 8))))
     ref = ref_stress(x, y, u, v, rho, kind, kernel=kernel, period=period)
     fluid = kind == ph.FLUID
     assert np.all(vgrad[~fluid] == 0.0)
