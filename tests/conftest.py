@@ -34,3 +34,17 @@ def _run_both_ways(script: str, entry: str) -> tuple[Any, Any]:
 def plain_and_jit() -> Callable[[str, str], tuple[Any, Any]]:
     """``plain_and_jit(script, entry) -> (result without JIT, result with JIT)``."""
     return _run_both_ways
+
+
+# Test modules that share one per-process build (tests/regression/tiny_report.py) run on one
+# pytest-xdist worker, so that the build happens once; every other module is a group of its
+# own (with ``--dist loadgroup``, pyproject.toml: a module's tests stay together and its
+# module-scoped fixtures run once).
+SHARED_WORKER = {"test_report_tiny.py": "tiny_quick_report",
+                 "test_report_browser.py": "tiny_quick_report"}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        group = SHARED_WORKER.get(item.path.name, str(item.path))
+        item.add_marker(pytest.mark.xdist_group(group))

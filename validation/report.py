@@ -39,7 +39,7 @@ from validation.suites import froude as froude_suite
 from validation.suites import sph_engine as sph_suite
 from validation.suites import stability
 from validation.suites import swe1d as suite
-from validation.tables import table_html, write_csv
+from validation.tables import plus_minus, table_html, write_csv
 
 SUITES = ("quick", "full")
 ROOT = Path(__file__).resolve().parent.parent
@@ -632,13 +632,13 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
     if "corrugated" in data:  # corrugated.csv, corrugated_claims.csv and 4 charts
         from validation.suites.corrugated import write_outputs
 
-        more, corrugated_charts = write_outputs(data["corrugated"], out, write_csv)
+        more, corrugated_charts = write_outputs(data["corrugated"], out)
         paths += more
         charts.update(corrugated_charts)
     if "paper_configuration" in data:  # paper_configuration.csv and its claims
         from validation.suites.paper import write_outputs as paper_outputs
 
-        paths += paper_outputs(data["paper_configuration"], out, write_csv)
+        paths += paper_outputs(data["paper_configuration"], out)
     if "sph_dambreak" in data:
         charts["dambreak"] = sph_suite.plot_dambreak(data["sph_dambreak"], out / "sph_dambreak.png")
     paths += list(charts.values())
@@ -651,12 +651,6 @@ def write_report(out_dir: str | Path, suite_name: str = "quick", log: bool = Fal
 
 def _num(v: Any, fmt: str = "{:.4g}") -> str:
     return "-" if v is None else fmt.format(v)
-
-
-def _pm(v: Any, std: Any, fmt: str = "{:.4f}") -> str:
-    if v is None:
-        return "-"
-    return fmt.format(v) + (f" ± {fmt.format(std)}" if std is not None else "")
 
 
 def sph_verdicts(sd: dict[str, Any]) -> list[dict[str, Any]]:
@@ -747,7 +741,7 @@ def _sph_default_html(sd: dict[str, Any], charts: dict[str, Path]) -> list[str]:
         v = r["value"]
         if isinstance(v, bool):
             return html.escape(str(v))
-        return _pm(v, r["std"], "{:.2e}" if r["quantity"].startswith("mass") else "{:.4f}")
+        return plus_minus(v, r["std"], "{:.2e}" if r["quantity"].startswith("mass") else "{:.4f}")
 
     rows = "".join(
         f"<tr><td style='text-align:left'>{html.escape(r['quantity'])}</td>"
@@ -786,7 +780,7 @@ def _compare_html(cmp: dict[str, Any]) -> list[str]:
         cells = []
         for m in methods:
             r = res[m]
-            cells.append("failed" if "error" in r else _pm(r.get(key), r.get(f"{key}_std")
+            cells.append("failed" if "error" in r else plus_minus(r.get(key), r.get(f"{key}_std")
                                                            or None, fmt))
         ref = refs.get(key)
         body.append(f"<tr><td style='text-align:left'>{html.escape(label)} [{unit}]</td>"
@@ -1075,12 +1069,14 @@ def _write_markdown(data: dict[str, Any], path: Path) -> Path:
     else:
         s = sd["summary"]
         add(f"SPH default case ({sd['particles_per_y1']:g} particles per y1, {sd['t_end']:g} s)",
-            f"y2 = {_pm(s['y2'], s['y2_std'])} m vs Belanger {_num(s['y2_belanger'], '{:.4f}')} "
+            f"y2 = {plus_minus(s['y2'], s['y2_std'])} m vs Belanger "
+            f"{_num(s['y2_belanger'], '{:.4f}')} "
             f"m of the measured inflow ({_pct(s['y2_rel_error'], 1)}); E_L/E1 "
-            f"{_pm(s['EL_over_E1'], s['EL_over_E1_std'])} vs "
+            f"{plus_minus(s['EL_over_E1'], s['EL_over_E1_std'])} vs "
             f"{_num(s['EL_over_E1_belanger'], '{:.4f}')}; toe "
-            f"{_pm(s['x_toe'], s['x_toe_std'], '{:.3f}')} m vs {s['target_toe']:g} m; "
-            f"y2 from the momentum flux {_pm(s.get('y2_momentum'), s.get('y2_momentum_std'))} m "
+            f"{plus_minus(s['x_toe'], s['x_toe_std'], '{:.3f}')} m vs {s['target_toe']:g} m; "
+            f"y2 from the momentum flux "
+            f"{plus_minus(s.get('y2_momentum'), s.get('y2_momentum_std'))} m "
             f"vs {_num(s['y2_belanger_nominal'], '{:.4f}')} m of the injected stream "
             f"({_pct(s.get('y2_momentum_rel_error'), 1)}; beta "
             f"{_num(s.get('beta2'), '{:.2f}')}); steady {s['steady']}; mass balance "

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import csv
 import html
+import math
 from pathlib import Path
 from typing import Any
 
 from sph.io.atomic import atomic_open
 
-__all__ = ["table_html", "write_csv"]
+__all__ = ["plus_minus", "table_html", "write_csv"]
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
@@ -39,3 +40,14 @@ def table_html(rows: list[dict[str, Any]], keys: list[str]) -> str:
     body = "".join("<tr>" + "".join(f"<td>{fmt(r.get(k, ''))}</td>" for k in keys) + "</tr>"
                    for r in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def plus_minus(value: Any, std: Any, fmt: str = "{:.4f}") -> str:
+    """``value ± std`` in `fmt`; "-" for a missing or non-finite value, the value alone for a
+    missing or non-finite std."""
+    def finite(v: Any) -> bool:
+        return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+    if not finite(value):
+        return "-"
+    return fmt.format(value) + (f" ± {fmt.format(std)}" if finite(std) else "")

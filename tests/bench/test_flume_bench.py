@@ -1,6 +1,6 @@
 """Speed of the SPH flume (pytest-benchmark; no wall-clock thresholds).
 
-Run with ``python -m pytest tests/bench --benchmark-enable``. Case: the smooth flume at
+Run with ``python -m pytest tests/bench --benchmark-enable -n 0``. Case: the smooth flume at
 F1 = 4, y1 = 0.1 m (``Flume(y1=0.1, v1=4 sqrt(g y1))``) at 10 and 20 particles per y1, with
 each closure of :mod:`sph.engine.closures`, 100 steps after a short warm start, open boundaries
 included (a step as :func:`sph.scenarios.flume.run_flume` takes it, without the probes); figure of

@@ -1,6 +1,6 @@
 """Speed of the SPH engine (pytest-benchmark; no wall-clock thresholds).
 
-Run with ``python -m pytest tests/bench --benchmark-enable``. Case: the dam break at a/80
+Run with ``python -m pytest tests/bench --benchmark-enable -n 0``. Case: the dam break at a/80
 (12 800 fluid + boundary = 15 458 particles) and at a/125 (35 393, inside the 20-50k range of
 the engine's speed target), 100 steps from a warm start; figure of merit particle-steps per
 second, with 1 thread and with all threads.

@@ -1,6 +1,6 @@
 """Speed of the 1D model (pytest-benchmark; no wall-clock thresholds in tests).
 
-Run with ``python -m pytest tests/bench --benchmark-enable``; by default benchmarks run once
+Run with ``python -m pytest tests/bench --benchmark-enable -n 0``; by default benchmarks run once
 as plain tests. The case: steady jump, y1 = 0.1 m, F1 = 4, Belanger tailwater, 10 m, 400 cells,
 started from a jump smeared over 10 cells so the scheme has to relax to its own shock.
 The figure of merit is cell-updates per second (steps x cells / wall time of the time loop),

@@ -14,7 +14,6 @@ from reference.errors import InputError
 from validation.datasets import Dataset, corrugated_bed_findings
 from validation.report import json_ready, suite_plan
 from validation.suites import corrugated as cs
-from validation.tables import write_csv
 
 # --- changes and verdicts --------------------------------------------------------------------
 
@@ -258,7 +257,7 @@ def test_params_match() -> None:
 
 def test_tables_charts_and_html(tmp_path: Path) -> None:
     res = _fake_result(ladder=True)
-    paths, charts = cs.write_outputs(res, tmp_path, write_csv)
+    paths, charts = cs.write_outputs(res, tmp_path)
     names = {p.name for p in paths}
     assert names == {"corrugated.csv", "corrugated_claims.csv", "corrugated_ladder.csv"}
     for p in charts.values():

@@ -13,7 +13,6 @@ from validation.defaults import PAPER_CONFIGURATION
 from validation.report import suite_plan
 from validation.suites import corrugated as cs
 from validation.suites import paper as ps
-from validation.tables import write_csv
 
 # the paper's configuration on fake beds: y2 / rise / E_L/E1 per bed
 PAPER_BEDS = {"smooth": (0.50, 2.0, 0.40), "triangular": (0.35, 0.5, 0.55),
@@ -79,7 +78,7 @@ def test_the_papers_energy_gain_claim(result) -> None:
 
 
 def test_tables_html_and_markdown(result, tmp_path: Path) -> None:
-    paths = ps.write_outputs(result, tmp_path, write_csv)
+    paths = ps.write_outputs(result, tmp_path)
     assert {p.name for p in paths} == {"paper_configuration.csv",
                                        "paper_configuration_claims.csv"}
     text = (tmp_path / "paper_configuration.csv").read_text().splitlines()

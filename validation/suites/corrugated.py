@@ -41,6 +41,7 @@ from sph.io.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
 from validation.plots import pyplot
+from validation.tables import plus_minus, write_csv
 
 plt = pyplot()
 
@@ -866,8 +867,7 @@ def plot_vorticity(result: Mapping[str, Any], path: str | Path) -> Path:
     return path
 
 
-def write_outputs(result: Mapping[str, Any], out: str | Path,
-                  write_csv: Callable[[Path, list[dict[str, Any]]], Path]
+def write_outputs(result: Mapping[str, Any], out: str | Path
                   ) -> tuple[list[Path], dict[str, Path]]:
     """The suite's CSV tables and PNG charts in ``out``.
 
@@ -895,12 +895,6 @@ def write_outputs(result: Mapping[str, Any], out: str | Path,
 
 
 # --- report text -----------------------------------------------------------------------------
-
-def _pm(v: Any, s: Any, fmt: str = "{:.4f}") -> str:
-    if not _finite(v):
-        return "-"
-    return fmt.format(v) + (f" ± {fmt.format(s)}" if _finite(s) else "")
-
 
 def change_text(change: float | None, scatter: float | None) -> str:
     """A change in % with its scatter, e.g. "-2.0 ± 5.2 %"; "-" without a measurement."""
@@ -964,18 +958,19 @@ def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[
             continue
         rows.append(
             f"<tr><td>{e(r['bed'])}</td><td>{e(str(r['source']))}</td>"
-            f"<td>{_pm(r['tailwater'], r['tailwater_std'])}</td>"
-            f"<td>{_pm(r['y2'], r['y2_std'])}</td>"
-            f"<td>{_pm(r['EL_over_E1'], r['EL_over_E1_std'], '{:.3f}')}</td>"
-            f"<td>{_pm(r.get('rise_length'), r.get('rise_length_std'), '{:.2f}')}</td>"
-            f"<td>{_pm(r.get('roller_length'), None, '{:.2f}')}</td>"
-            f"<td>{_pm(r.get('eps'), None, '{:.2f}')} / "
-            f"{_pm(r.get('eps_momentum'), None, '{:.2f}')}</td>"
-            f"<td>{_pm(r['x_toe'], r['x_toe_std'], '{:.2f}')}</td>"
-            f"<td>{_pm(r['y1'], r['y1_std'])} / {_pm(r['F1'], r['F1_std'], '{:.2f}')}</td>"
-            f"<td>{_pm(r.get('vorticity_area'), r.get('vorticity_area_std'), '{:.3f}')}</td>"
-            f"<td>{r['steady']}</td><td>{_pm(r['mass_balance_error'], None, '{:.1e}')}</td>"
-            f"<td>{_pm(r['wall_time_s'], None, '{:.0f}')} / {r['n_particles']}</td></tr>")
+            f"<td>{plus_minus(r['tailwater'], r['tailwater_std'])}</td>"
+            f"<td>{plus_minus(r['y2'], r['y2_std'])}</td>"
+            f"<td>{plus_minus(r['EL_over_E1'], r['EL_over_E1_std'], '{:.3f}')}</td>"
+            f"<td>{plus_minus(r.get('rise_length'), r.get('rise_length_std'), '{:.2f}')}</td>"
+            f"<td>{plus_minus(r.get('roller_length'), None, '{:.2f}')}</td>"
+            f"<td>{plus_minus(r.get('eps'), None, '{:.2f}')} / "
+            f"{plus_minus(r.get('eps_momentum'), None, '{:.2f}')}</td>"
+            f"<td>{plus_minus(r['x_toe'], r['x_toe_std'], '{:.2f}')}</td>"
+            f"<td>{plus_minus(r['y1'], r['y1_std'])} / "
+            f"{plus_minus(r['F1'], r['F1_std'], '{:.2f}')}</td>"
+            f"<td>{plus_minus(r.get('vorticity_area'), r.get('vorticity_area_std'), '{:.3f}')}</td>"
+            f"<td>{r['steady']}</td><td>{plus_minus(r['mass_balance_error'], None, '{:.1e}')}</td>"
+            f"<td>{plus_minus(r['wall_time_s'], None, '{:.0f}')} / {r['n_particles']}</td></tr>")
     table = ("<table><tr><th>bed</th><th>source</th><th>tailwater [m]</th><th>y2 [m]</th>"
              "<th>E_L/E1</th><th>jump length [m]</th><th>roller [m]</th><th>eps (bed force "
              "/ momentum)</th><th>toe [m]</th><th>y1 [m] / F1 "

@@ -23,6 +23,7 @@ from typing import Any
 
 from validation.defaults import PAPER_CONFIGURATION
 from validation.suites import corrugated as cs
+from validation.tables import write_csv
 
 PAPER_EL_GAIN = 22.0  # % more E_L/E1 on the sinusoidal bed than the smooth one, F1 < 5
 PAPER_EL_BAND = (PAPER_EL_GAIN - 10.0, PAPER_EL_GAIN + 10.0)  # module docstring
@@ -133,8 +134,7 @@ def side_by_side(ours: Mapping[str, Mapping[str, Any]],
     return rows
 
 
-def write_outputs(result: Mapping[str, Any], out: str | Path,
-                  write_csv: Callable[[Path, list[dict[str, Any]]], Path]) -> list[Path]:
+def write_outputs(result: Mapping[str, Any], out: str | Path) -> list[Path]:
     """``paper_configuration.csv`` (the side-by-side rows) and
     ``paper_configuration_claims.csv`` (both configurations' verdicts)."""
     out = Path(out)
