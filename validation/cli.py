@@ -482,7 +482,7 @@ def _cmd_dambreak(args: argparse.Namespace) -> int:
     if out_dir:
         from pathlib import Path
 
-        from sph.io.atomic import atomic_write_text
+        from reference.atomic import atomic_write_text
 
         atomic_write_text(Path(out_dir, "dambreak.json"), _finite_json(out))
     if args.json:

@@ -23,10 +23,10 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from reference.atomic import atomic_open, atomic_write_text
 from reference.errors import InputError, SolverError
 from reference.hydraulics import belanger, jump_length
 from reference.scene import Case
-from sph.io.atomic import atomic_open, atomic_write_text
 from validation.run_scene import METHODS, run_case
 
 __all__ = ["QUANTITIES", "REFERENCE", "compare_case", "differences", "format_compare",

@@ -6,7 +6,7 @@ is a folder or can become one, it is writable, and its file system has room for 
 run will write, :func:`sph_output_bytes`), and :func:`output_error` turns an ``OSError``
 raised while writing (a full disk, a folder made read-only) into one
 :class:`~reference.errors.OutputError` line. The writers themselves are atomic
-(:mod:`sph.io.atomic`): a write that fails leaves no partial file.
+(:mod:`reference.atomic`): a write that fails leaves no partial file.
 
 Nothing here creates the folder: a command refused before it runs leaves the file system as
 it was (:mod:`validation.manifest`).

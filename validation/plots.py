@@ -16,7 +16,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
-from sph.io.atomic import atomic_savefig
+from reference.atomic import atomic_savefig
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

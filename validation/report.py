@@ -31,7 +31,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from sph.io.atomic import atomic_write_text
+from reference.atomic import atomic_write_text
 from validation.datasets import DATA_DIR
 from validation.defaults import FLUME_VISCOSITY, PAPER_CONFIGURATION
 from validation.suites import accuracy as accuracy_suite

@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from reference.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
 from reference.errors import InputError, SolverError
 from reference.hydraulics import belanger
 from reference.scene import Case
-from sph.io.atomic import atomic_open, atomic_path, atomic_savefig, atomic_write_text
 from validation.output_folder import check_free_space, sph_output_bytes
 
 METHODS = ("belanger", "swe1d", "sph")

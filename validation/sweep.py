@@ -43,9 +43,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
+from reference.atomic import atomic_open, atomic_write_text
 from reference.errors import InputError, SolverError
 from reference.scene import Case, SphNumerics, Swe1dNumerics, case_from_dict, load_case
-from sph.io.atomic import atomic_open, atomic_write_text
 from validation.run_scene import METHODS, run_case
 
 __all__ = ["RESULT_COLUMNS", "Sweep", "SweepPoint", "SweepRun", "apply_key", "load_sweep",
@@ -422,7 +422,7 @@ def run_task(case: Case, method: str) -> dict[str, Any]:
 
 
 def _write_atomic(path: Path, obj: dict[str, Any]) -> None:
-    """JSON through :func:`sph.io.atomic.atomic_write_text`: a reader sees the whole file or
+    """JSON through :func:`reference.atomic.atomic_write_text`: a reader sees the whole file or
     none."""
     atomic_write_text(path, json.dumps(obj, indent=1, allow_nan=False))
 

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from sph.io.atomic import atomic_open
+from reference.atomic import atomic_open
 
 __all__ = ["plus_minus", "table_html", "write_csv"]
 

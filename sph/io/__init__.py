@@ -1,1 +1,1 @@
-"""Files: atomic writes, VTU snapshots, checkpoints and resume."""
+"""Files of a run: VTU snapshots, checkpoints and resume (written through reference.atomic)."""

@@ -38,8 +38,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from reference.atomic import atomic_write_bytes
 from reference.errors import InputError
-from sph.io.atomic import atomic_write_bytes
 
 if TYPE_CHECKING:
     from sph.engine.simulation import Simulation

@@ -9,9 +9,9 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from reference.atomic import atomic_path, atomic_write_text
 from sph.engine.particles import Particles
 from sph.engine.simulation import Simulation, SimulationError
-from sph.io.atomic import atomic_path, atomic_write_text
 
 
 def particle_mesh(p: Particles, pressure: np.ndarray | None = None) -> meshio.Mesh:

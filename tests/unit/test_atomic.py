@@ -1,4 +1,4 @@
-"""Atomic outputs (sph.io.atomic) and the results manifest (validation.manifest)."""
+"""Atomic outputs (reference.atomic) and the results manifest (validation.manifest)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from reference.errors import SolverError
-from reference.scene import load_case
-from sph.io.atomic import (
+from reference.atomic import (
     atomic_open,
     atomic_path,
     atomic_savefig,
@@ -22,6 +20,8 @@ from sph.io.atomic import (
     atomic_write_text,
     temp_name,
 )
+from reference.errors import SolverError
+from reference.scene import load_case
 from validation import cli
 from validation.cli import main
 
@@ -39,7 +39,7 @@ def _listing(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir())
 
 
-# --- sph.io.atomic ------------------------------------------------------------------------------
+# --- reference.atomic ---------------------------------------------------------------------------
 
 def test_write_text_and_bytes_replace_the_file(tmp_path):
     path = tmp_path / "summary.json"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-import sph.io.atomic
+import reference.atomic
 import validation.output_folder as of
 from reference.errors import OutputError
 from validation.cli import main
@@ -88,7 +88,7 @@ def test_an_sph_run_too_big_for_the_disk_is_refused(capsys, tmp_path, monkeypatc
 def test_disk_full_during_the_run(capsys, tmp_path, monkeypatch):
     """The disk fills after the checks: the write that fails is named, its temporary file
     is gone, the results written before it stay whole, and the manifest says why."""
-    commit = sph.io.atomic._commit
+    commit = reference.atomic._commit
     failed = []
 
     def full_disk(tmp: Path, path: Path) -> None:
@@ -97,7 +97,7 @@ def test_disk_full_during_the_run(capsys, tmp_path, monkeypatch):
             raise OSError(errno.ENOSPC, "No space left on device")
         commit(tmp, path)
 
-    monkeypatch.setattr(sph.io.atomic, "_commit", full_disk)
+    monkeypatch.setattr(reference.atomic, "_commit", full_disk)
     out = tmp_path / "out"
     assert main([*COMMANDS["run"], "--out", str(out)]) == 2
     err = _one_line_error(capsys)
@@ -125,8 +125,8 @@ def test_the_atomic_writer_names_the_destination(tmp_path, monkeypatch):
     def fail(fd: int) -> None:
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(sph.io.atomic.os, "fsync", fail)
+    monkeypatch.setattr(reference.atomic.os, "fsync", fail)
     with pytest.raises(OSError) as info:
-        sph.io.atomic.atomic_write_text(tmp_path / "a.json", "{}")
+        reference.atomic.atomic_write_text(tmp_path / "a.json", "{}")
     assert info.value.filename == str(tmp_path / "a.json")
     assert list(tmp_path.iterdir()) == []

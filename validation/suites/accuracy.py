@@ -25,7 +25,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from sph.io.atomic import atomic_savefig
+from reference.atomic import atomic_savefig
 from validation.defaults import FLUME_VISCOSITY
 
 Y1 = 0.1  # the default jump's inflow depth [m]

@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from sph.io.atomic import atomic_savefig
+from reference.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
 from validation.plots import pyplot

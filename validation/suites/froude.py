@@ -24,7 +24,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from sph.io.atomic import atomic_savefig
+from reference.atomic import atomic_savefig
 from validation.compare import relative_error
 from validation.datasets import DATA_DIR
 from validation.defaults import FLUME_VISCOSITY

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from reference.atomic import atomic_savefig
 from reference.scene import load_case
-from sph.io.atomic import atomic_savefig
 from sph.scenarios.reservoir import ReservoirResult, reservoir_from_case, run_reservoir
 from validation.datasets import DATA_DIR, lopez2010_table1
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from sph.io.atomic import atomic_savefig
+from reference.atomic import atomic_savefig
 from sph.scenarios.dambreak import DamBreak, run_dambreak
 from sph.scenarios.tank import HydrostaticTank, run_tank
 from validation.datasets import load

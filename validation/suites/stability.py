@@ -36,13 +36,13 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from reference.atomic import atomic_savefig
 from reference.errors import InputError, SolverError
 from reference.hydraulics import GRAVITY, belanger, velocity_from_froude
 from reference.measurement import locate_shock
 from reference.swe1d import Boundary, Grid, Numerics, run
 from sph.engine.physics import FLUID
 from sph.engine.simulation import Callback, Scheme, Simulation, SimulationError
-from sph.io.atomic import atomic_savefig
 from sph.scenarios.dambreak import TANK_LENGTH, DamBreak, run_dambreak
 from validation.suites import swe1d as swe1d_suite
 from validation.suites.sph_engine import front_error

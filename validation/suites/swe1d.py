@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from reference import exact
+from reference.atomic import atomic_savefig
 from reference.errors import SolverError
 from reference.hydraulics import (
     GRAVITY,
@@ -27,7 +28,6 @@ from reference.hydraulics import (
 from reference.measurement import locate_shock, momentum_mismatch
 from reference.swe1d import Boundary, Grid, Numerics, State, dam_break, run, still_water
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
-from sph.io.atomic import atomic_savefig
 from validation.datasets import load
 
 # The default case of the report and the README: y1 = 0.1 m, F1 = 4 on a smooth bed.

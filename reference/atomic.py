@@ -7,7 +7,8 @@ temporary file; an ``OSError`` it raises names the destination (``filename``). O
 process killed mid-write (SIGKILL, power loss) can leave a temporary file behind; its name
 starts with a dot and contains ``.tmp-``, so it is never mistaken for a result.
 
-Used by sph (VTU snapshots) and validation (summaries, CSV, NetCDF, figures, the report).
+Used by sph (VTU snapshots, checkpoints) and validation (summaries, CSV, NetCDF, figures, the
+report); it lives in reference, the bottom layer, so that every layer can write through it.
 
 ``atomic_write_text`` / ``atomic_write_bytes`` / ``atomic_open`` name the temporary file
 ``.<name>.tmp-<pid>-<random>`` (no result suffix, so a ``*.json`` glob never matches a leftover).
