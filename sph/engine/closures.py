@@ -42,6 +42,9 @@ from the trough's walls. Measured from the bed alone, the mixing length over a t
 kappa t_c at the stream's bottom, and the eddy viscosity it gave there (l_m^2 |S| with the
 shear smeared over the kernel, 0.01-0.04 m^2/s) braked the supercritical stream until the
 jump drowned at the gate (docs/flume.md). On a smooth bed the two distances are the same.
+``MixingLength(wall_distance="bed")`` keeps the bed's distance alone: resolved to 4 particles
+across t_c it held the jump and gave the triangular bed a larger corrugated effect than the
+envelope (docs/flume.md, "With resolution the corrugated effect shrinks").
 
 The per-particle field lives in :class:`MixingLengthField`, which the simulation asks after
 every force evaluation (:meth:`MixingLengthField.update`).
@@ -61,6 +64,7 @@ from reference.errors import InputError
 from reference.scene import SPH_VISCOSITIES
 
 KARMAN = 0.41  # von Karman's constant
+WALL_DISTANCES = ("crest_envelope", "bed")  # what MixingLength measures d to
 ESCUDIER = 0.09  # outer mixing-length limit over the layer thickness (Launder & Spalding 1972)
 SMOOTH_BED_LAMBDA = 0.27  # the outer limit the smooth bed at F1 = 4 asks for (module docstring)
 CLOSURES = SPH_VISCOSITIES  # the names scene files use: "artificial", "sps", "eddy", ...
@@ -136,12 +140,17 @@ class MixingLength:
         Water's laminar viscosity [m^2/s], added to nu_t.
     kappa, lam : float
         Wall and outer constants of the mixing length, l_m = min(kappa d, lam H).
+    wall_distance : str
+        What d is measured to on a corrugated bed: "crest_envelope" (the nearer of the bed
+        and its crest envelope, the module docstring's d-type reading) or "bed" (the bed
+        alone, Prandtl's wall distance). The same on a smooth bed.
     """
 
     alpha: float = 0.01
     nu: float = 1.0e-6
     kappa: float = KARMAN
     lam: float = SMOOTH_BED_LAMBDA
+    wall_distance: str = "crest_envelope"
     name: str = "mixing_length"
 
     def __post_init__(self) -> None:
@@ -150,6 +159,9 @@ class MixingLength:
             if not (isinstance(val, int | float) and math.isfinite(val) and val > 0):
                 raise InputError(f"mixing length: {key} = {val!r} must be a positive "
                                  "number")
+        if self.wall_distance not in WALL_DISTANCES:
+            raise InputError(f"mixing length: wall_distance = {self.wall_distance!r} must be "
+                             f"one of {', '.join(WALL_DISTANCES)}")
 
     def terms(self, q: float) -> ViscousTerms:
         """Viscous terms (`q` unused: the eddy viscosity is per particle)."""
@@ -324,7 +336,8 @@ class MixingLengthField:
         Bed polyline [m] (the face the fluid sees).
     wavelength : float
         Corrugation wavelength [m] (0 for a bed without corrugations): d is measured to the
-        nearer of the bed and its crest envelope (:func:`crest_envelope`).
+        nearer of the bed and its crest envelope (:func:`crest_envelope`), unless the
+        closure's ``wall_distance`` is "bed".
     x0, x1 : float
         Extent along the channel [m] (columns of `width` and the distance grid).
     y_top : float
@@ -343,7 +356,7 @@ class MixingLengthField:
         self.step = 0.5 * width
         self.gx0, self.gy0 = float(x0), zmin
         self.dist = distance_grid(pts, x0, x1, zmin, zmax + reach, self.step)
-        if wavelength > 0.0:
+        if wavelength > 0.0 and closure.wall_distance == "crest_envelope":
             env = distance_grid(crest_envelope(pts, wavelength), x0, x1, zmin, zmax + reach,
                                 self.step)
             np.minimum(self.dist, env, out=self.dist)

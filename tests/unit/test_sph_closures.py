@@ -184,6 +184,12 @@ def test_mixing_length_distance_is_to_the_nearer_of_bed_and_crests() -> None:
     # the 45-degree walls (0.026 / sqrt(2) = 0.018 m)
     assert at(with_env, xt, -0.01) == pytest.approx(0.01, abs=tol)
     assert at(bare, xt, -0.01) == pytest.approx(0.026 / math.sqrt(2.0), abs=tol)
+    # wall_distance = "bed": the bed alone, whatever the wavelength
+    bed_only = cl.MixingLengthField(cl.MixingLength(wall_distance="bed"), bed, 0.0, 1.0, 0.3,
+                                    0.01, wavelength=s)
+    np.testing.assert_array_equal(bed_only.dist, bare.dist)
+    with pytest.raises(InputError, match="wall_distance"):
+        cl.MixingLength(wall_distance="crests")
 
 
 def test_flume_closure_from_name_or_object(small_flume: Flume) -> None:

@@ -29,6 +29,13 @@ Measured (docs/findings/2026-12-22-corrugated-domain-and-ladder.md, one realisat
 short reach, 2 threads): y2 -17.5 / -18.7 / -16.6 % (triangular / trapezoidal / sinusoidal),
 rise length -60 / -64 / -65 %, E_L/E1 +0.093 / +0.087 / +0.083, eps 5.89 / 7.18 / 5.45
 against 7.22 / 7.68 / 6.88 from the momentum fluxes (23 / 7 / 26 % apart).
+
+These are 1.8 particles across the corrugation depth, a coarse resolution: at 4 across it
+the same beds give y2 -12.9 / -10.0 / -13.1 % and the triangular bed about -6 % at 8
+(docs/flume.md, "With resolution the corrugated effect shrinks";
+docs/findings/2026-12-22-corrugated-four-per-tc.md). The checks here pass on a resolution's
+numerical drag, not on a converged answer; at 4 and 8 particles across t_c the runs take
+40-120 minutes each, beyond this tier.
 """
 
 from __future__ import annotations

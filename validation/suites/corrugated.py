@@ -922,12 +922,12 @@ def _resolution_warning(particles_per_y1: float) -> list[str]:
     if per_tc >= RESOLVED_PER_TC:
         return []
     return [f"<p><b>Coarse resolution: {per_tc:.1f} particles across the corrugation depth "
-            "t_c.</b> On the triangular bed the corrugated effect shrinks as t_c is resolved "
-            "(y2 against the smooth bed's -17.8 %, -12.9 % and about -6 % at 1.8, 4 and 8 "
-            "particles across t_c, the tailwater that holds the jump -10 %, -9 % and level "
-            "with the smooth bed's; docs/flume.md, \"With resolution the corrugated effect "
-            "shrinks\"): the changes and verdicts below are this resolution's and overstate "
-            "the effect.</p>"]
+            "t_c.</b> The corrugated effect shrinks as t_c is resolved: y2 against the smooth "
+            "bed's from -17.5 / -18.7 / -16.6 % (triangular / trapezoidal / sinusoidal) at "
+            "1.8 particles across t_c to -12.9 / -10.0 / -13.1 % at 4, and about -6 % on the "
+            "triangular bed at 8, where the tailwater that holds the jump is the smooth bed's "
+            "(docs/flume.md, \"With resolution the corrugated effect shrinks\"): the changes "
+            "and verdicts below are this resolution's and overstate the effect.</p>"]
 
 
 def html_section(result: Mapping[str, Any], charts: Mapping[str, Path]) -> list[str]:
