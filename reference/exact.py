@@ -54,6 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
+from reference.checks import positive
 from reference.errors import HydraulicInputError
 from reference.hydraulics import critical_depth, momentum_function, specific_energy
 
@@ -77,13 +78,6 @@ _RTOL = 4.0 * np.finfo(float).eps
 # --------------------------------------------------------------------------------------------
 # input checks
 # --------------------------------------------------------------------------------------------
-def _check_positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
-        raise HydraulicInputError(f"{name} must be a finite positive number of {unit}, got {value}")
-    return value
-
-
 def _check_time(t: float) -> float:
     t = float(t)
     if not np.isfinite(t) or t < 0.0:
@@ -143,11 +137,10 @@ def stoker_middle_state(
     across the rarefaction, the right side the Rankine-Hugoniot relation across the shock.
     Then ``u_m = 2 (c_L - c_m)`` and ``s = h_m u_m / (h_m - h_R)``.
     """
-    h_left = _check_positive("upstream depth h_left", h_left, "m")
-    h_right = _check_positive(
-        "downstream depth h_right", h_right, "m (use ritter_dam_break for a dry bed)"
-    )
-    g = _check_positive("gravity g", g, "m/s^2")
+    h_left = positive(h_left, "upstream depth h_left", "in m", HydraulicInputError)
+    h_right = positive(h_right, "downstream depth h_right",
+                       "in m; ritter_dam_break for a dry bed", HydraulicInputError)
+    g = positive(g, "gravity g", "in m/s^2", HydraulicInputError)
     if h_left <= h_right:
         raise HydraulicInputError(
             f"upstream depth h_left ({h_left} m) must exceed downstream depth h_right "
@@ -268,8 +261,8 @@ def ritter_dam_break(
     """
     xa = _check_positions(x)
     t = _check_time(t)
-    h_left = _check_positive("upstream depth h_left", h_left, "m")
-    g = _check_positive("gravity g", g, "m/s^2")
+    h_left = positive(h_left, "upstream depth h_left", "in m", HydraulicInputError)
+    g = positive(g, "gravity g", "in m/s^2", HydraulicInputError)
     x0 = _check_finite("dam position x0", x0, "m")
     if t == 0.0:
         return np.where(xa < x0, h_left, 0.0), np.zeros_like(xa)
@@ -382,9 +375,9 @@ def transcritical_bump_with_shock(
     branch first exists and ``x_toe``.
     """
     xa = _check_positions(x)
-    q = _check_positive("unit discharge q", q, "m^2/s")
-    h_out = _check_positive("outlet depth h_out", h_out, "m")
-    g = _check_positive("gravity g", g, "m/s^2")
+    q = positive(q, "unit discharge q", "in m^2/s", HydraulicInputError)
+    h_out = positive(h_out, "outlet depth h_out", "in m", HydraulicInputError)
+    g = positive(g, "gravity g", "in m/s^2", HydraulicInputError)
     x_crest = _check_finite("crest position x_crest", x_crest, "m")
     x_toe = _check_finite("bump toe position x_toe", x_toe, "m")
     if x_toe <= x_crest:

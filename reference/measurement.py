@@ -53,15 +53,16 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from reference.checks import finite_array, increasing_array, real_scalar
 from reference.errors import InputError
 from reference.hydraulics import GRAVITY, critical_depth, momentum_function
 
 __all__ = [
     "END_FRACTION", "TOE_FRACTION", "TOE_PERSIST", "JumpLocation", "MeanLength",
-    "ShockLocation", "SteadyWindow", "TimeStatistics", "finite_array", "first_rise",
-    "increasing_array", "jump_end", "levelling_point", "local_slope", "locate_jump",
-    "locate_shock", "momentum_mismatch", "real_scalar", "rise_end", "stagnation_point",
-    "steady_window", "time_average", "time_statistics", "toe_position", "valid_columns",
+    "ShockLocation", "SteadyWindow", "TimeStatistics", "first_rise", "jump_end",
+    "levelling_point", "local_slope", "locate_jump", "locate_shock", "momentum_mismatch",
+    "rise_end", "stagnation_point", "steady_window", "time_average", "time_statistics",
+    "toe_position", "valid_columns",
 ]
 
 TOE_FRACTION: float = 0.2  # toe at y1 + 0.2 (y2 - y1) (module docstring)
@@ -73,48 +74,7 @@ LEVEL_SLOPE: float = 0.02  # ... and |mean surface slope| <= 0.02 ...
 LEVEL_BASE_Y2: float = 0.5  # ... the slope fitted over y2 / 2
 
 
-# --- input checks ------------------------------------------------------------------------------
-
-
-def finite_array(value: ArrayLike, name: str, n: int | None = None) -> NDArray[np.float64]:
-    """``value`` as a finite 1D float64 array (of length ``n`` if given)."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be a numeric array, got {value!r}") from exc
-    if a.ndim != 1:
-        raise InputError(f"{name} must be a 1D array, got shape {a.shape}")
-    if n is not None and a.shape[0] != n:
-        raise InputError(f"{name} must have {n} entries (one per particle), got "
-                         f"{a.shape[0]}")
-    bad = np.flatnonzero(~np.isfinite(a))
-    if bad.size:
-        raise InputError(f"{name} has a non-finite entry at index {bad[0]} "
-                         f"({a[bad[0]]!r})")
-    return a
-
-
-def real_scalar(value: object, name: str, what: str, *, positive: bool = False) -> float:
-    """``value`` as a finite float (positive with ``positive``); ``what`` says what it is."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputError(f"{name} must be a real number ({what}), got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or (positive and v <= 0.0):
-        req = "finite and positive" if positive else "finite"
-        raise InputError(f"{name} must be {req} ({what}), got {v!r}")
-    return v
-
-
-def increasing_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    """``value`` as a non-empty, strictly increasing finite 1D float64 array."""
-    a = finite_array(value, name)
-    if a.size < 1 or np.any(np.diff(a) <= 0.0):
-        raise InputError(f"{name} must be non-empty and strictly increasing [m]")
-    return a
-
-
-
-# --- profiles: toe and end ------------------------------------------------------------
+# --- input checks (reference.checks) ----------------------------------------------------
 
 
 def valid_columns(x_centres: ArrayLike, depth_: ArrayLike) -> tuple[NDArray[np.float64],

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from reference.checks import positive
 from reference.errors import InputError, SolverError
 from reference.swe1d import kernels as k
 
@@ -41,13 +42,6 @@ _TVD = {"none": k.TVD_NONE, "componentwise": k.TVD_COMPONENTWISE,
         "characteristic": k.TVD_CHARACTERISTIC}
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise InputError(f"{name} must be a positive finite number, got {value}")
-    return value
-
-
 @dataclass(frozen=True)
 class Grid:
     """Uniform 1D grid of finite-volume cells.
@@ -67,7 +61,7 @@ class Grid:
     x0: float = 0.0
 
     def __post_init__(self) -> None:
-        _positive("length", self.length)
+        positive(self.length, "length", "a channel length in m")
         if int(self.cells) != self.cells or self.cells < 10:
             raise InputError(f"cells must be an integer >= 10, got {self.cells}")
         if not math.isfinite(self.x0):
@@ -124,12 +118,12 @@ class Boundary:
     @classmethod
     def inflow(cls, h: float, q: float) -> Boundary:
         """Supercritical inflow: depth h [m] and unit discharge q [m^2/s] both imposed."""
-        return cls("inflow", h=_positive("inflow depth", h), q=float(q))
+        return cls("inflow", h=positive(h, "inflow depth", "in m"), q=float(q))
 
     @classmethod
     def depth(cls, h: float) -> Boundary:
         """Subcritical boundary with imposed depth h [m] (tailwater)."""
-        return cls("depth", h=_positive("tailwater depth", h))
+        return cls("depth", h=positive(h, "tailwater depth", "in m"))
 
     @classmethod
     def discharge(cls, q: float) -> Boundary:
@@ -143,13 +137,14 @@ class Boundary:
         ``crest`` is the crest level [m] above the datum; cd = 0.611 is Rehbock's coefficient
         for a low head over a high weir (Chow 1959, sec. 14-3).
         """
-        return cls("weir", p0=float(crest), p1=_positive("weir coefficient", cd))
+        return cls("weir", p0=float(crest),
+                   p1=positive(cd, "weir coefficient", "a discharge coefficient"))
 
     @classmethod
     def gate(cls, opening: float, cd: float = 0.61) -> Boundary:
         """Free-flowing underflow tailgate: q = cd a sqrt(2 g h), opening a [m]."""
-        return cls("gate", p0=_positive("gate opening", opening),
-                   p1=_positive("gate coefficient", cd))
+        return cls("gate", p0=positive(opening, "gate opening", "in m"),
+                   p1=positive(cd, "gate coefficient", "a contraction coefficient"))
 
     def as_arrays(self) -> tuple[int, np.ndarray]:
         """Kind code and parameter vector (h, q, p0, p1) for the compiled kernels."""
@@ -204,8 +199,8 @@ class Numerics:
         if not (0.0 < self.courant <= 1.0):
             raise InputError(f"courant must be in (0, 1], got {self.courant}")
         if self.dt is not None:
-            _positive("dt", self.dt)
-        _positive("steady_tol", self.steady_tol)
+            positive(self.dt, "dt", "a time step in s")
+        positive(self.steady_tol, "steady_tol", "a relative tolerance")
         if not 0.0 <= self.nu_floor < 1.0:
             raise InputError(f"nu_floor must be in [0, 1), got {self.nu_floor}")
         if self.check_every < 3:
@@ -287,8 +282,8 @@ def still_water(grid: Grid, eta: float, bed: BedLike = 0.0, manning: float = 0.0
 def dam_break(grid: Grid, x_dam: float, h_left: float, h_right: float, bed: BedLike = 0.0,
               manning: float = 0.0) -> State:
     """Still water with depth h_left [m] for x < x_dam [m] and h_right [m] beyond."""
-    _positive("h_left", h_left)
-    _positive("h_right", h_right)
+    positive(h_left, "h_left", "a depth in m")
+    positive(h_right, "h_right", "a depth in m")
     h = np.where(grid.x < x_dam, h_left, h_right)
     return State(grid, _bed(grid, bed), h, 0.0, manning)
 
@@ -296,8 +291,8 @@ def dam_break(grid: Grid, x_dam: float, h_left: float, h_right: float, bed: BedL
 def belanger_step(grid: Grid, x_toe: float, y1: float, q: float, y2: float,
                   bed: BedLike = 0.0, manning: float = 0.0) -> State:
     """A jump already in place: depth y1 upstream of x_toe [m], y2 downstream, uniform q."""
-    _positive("y1", y1)
-    _positive("y2", y2)
+    positive(y1, "y1", "a depth in m")
+    positive(y2, "y2", "a depth in m")
     if not grid.x0 < x_toe < grid.x0 + grid.length:
         raise InputError(f"x_toe = {x_toe} m lies outside the channel")
     h = np.where(grid.x < x_toe, y1, y2)
@@ -413,7 +408,7 @@ def run(state: State, left: Boundary, right: Boundary, t_end: float,
         the exception's ``state`` attribute.
     """
     numerics = numerics or Numerics()
-    _positive("t_end", t_end)
+    positive(t_end, "t_end", "a time in s")
     if left.kind in ("weir", "gate"):
         raise InputError("weir and gate controls are downstream (right) boundaries")
     grid = state.grid

@@ -30,6 +30,7 @@ import numbers
 
 from numba import njit
 
+from reference.checks import positive, real_scalar
 from reference.errors import InputError
 
 # Kernel kinds (ints so that the compiled particle loops can branch on them).
@@ -243,23 +244,6 @@ def _lattice_sum(kind: int, h_over_dx: float) -> float:
 # --- validated helpers -------------------------------------------------------------------------
 
 
-def _real(value: object, name: str, what: str) -> float:
-    """``value`` as a finite float, or a InputError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputError(f"{name} must be a real number ({what}), got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise InputError(f"{name} must be finite ({what}), got {x!r}")
-    return x
-
-
-def _positive(value: object, name: str, what: str) -> float:
-    x = _real(value, name, what)
-    if x <= 0.0:
-        raise InputError(f"{name} must be positive ({what}), got {x!r}")
-    return x
-
-
 def smoothing_length(dx: float, h_over_dx: float = H_OVER_DX_DEFAULT) -> float:
     """Smoothing length from the particle spacing, ``h = h_over_dx * dx``.
 
@@ -283,8 +267,8 @@ def smoothing_length(dx: float, h_over_dx: float = H_OVER_DX_DEFAULT) -> float:
     InputError
         If ``dx`` is not a finite positive length or ``h_over_dx`` is outside ``[1.0, 2.5]``.
     """
-    dx_f = _positive(dx, "particle spacing dx", "a length in m")
-    ratio = _real(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
+    dx_f = positive(dx, "particle spacing dx", "a length in m")
+    ratio = real_scalar(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
     if not H_OVER_DX_MIN <= ratio <= H_OVER_DX_MAX:
         raise InputError(
             f"h_over_dx (smoothing length over particle spacing) must be in "
@@ -316,8 +300,8 @@ def particle_mass(dx: float, rho0: float) -> float:
     InputError
         If ``dx`` or ``rho0`` is not finite and positive, or ``m`` overflows.
     """
-    dx_f = _positive(dx, "particle spacing dx", "a length in m")
-    rho_f = _positive(rho0, "reference density rho0", "in kg/m^3")
+    dx_f = positive(dx, "particle spacing dx", "a length in m")
+    rho_f = positive(rho0, "reference density rho0", "in kg/m^3")
     m = rho_f * dx_f * dx_f
     if not math.isfinite(m) or m == 0.0:
         raise InputError(
@@ -374,7 +358,7 @@ def lattice_density_ratio(kind: int, h_over_dx: float) -> float:
         raise InputError(
             f"kernel kind must be one of {sorted(KERNELS.values())} ({KERNELS}), got {kind!r}"
         )
-    ratio = _positive(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
+    ratio = positive(h_over_dx, "h_over_dx", "smoothing length over particle spacing")
     if ratio > _LATTICE_H_OVER_DX_MAX:
         raise InputError(
             f"h_over_dx must be at most {_LATTICE_H_OVER_DX_MAX} here, got {ratio!r}"

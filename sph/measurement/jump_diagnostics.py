@@ -52,6 +52,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from reference.checks import finite_array, increasing_array, real_scalar
 from reference.errors import InputError
 from reference.hydraulics import (
     GRAVITY,
@@ -63,9 +64,6 @@ from reference.hydraulics import (
 from reference.measurement import (
     SteadyWindow,
     TimeStatistics,
-    finite_array,
-    increasing_array,
-    real_scalar,
     steady_window,
     time_statistics,
     valid_columns,

@@ -64,6 +64,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from reference.checks import positive
 from reference.errors import InputError
 from reference.hydraulics import belanger, critical_depth
 from reference.measurement import first_rise, time_statistics
@@ -94,13 +95,6 @@ TABLE_TIMES = (5.0, 10.0, 15.0, 20.0)  # the paper's Table 1 and Fig. 5 [s]
 BORE_WINDOW = 1.0  # s: the toe speed is fitted over +-1 s (5 outputs at 0.5 s)
 STEADY_FROM = 10.0  # "The steady condition is reached after 10 seconds" (paper, Fig. 4) [s]
 NU_WATER = 1.0e-6
-
-
-def _positive(name: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not (
-            math.isfinite(value) and value > 0):
-        raise InputError(f"reservoir release: {name} = {value!r} must be a positive "
-                         "number")
 
 
 @dataclass(frozen=True)
@@ -192,7 +186,8 @@ class ReservoirRelease:
         for name in ("reservoir_length", "depth", "opening", "basin_length", "weir_height",
                      "dx", "t_end", "output_every", "cfl", "c0_factor", "max_density_error",
                      "nu", "rho0", "g"):
-            _positive(name, getattr(self, name))
+            positive(getattr(self, name), f"reservoir release: {name}",
+                     "a scene value in SI units")
         for name in ("alpha", "delta", "eps_xsph", "wall_viscosity", "wall_delta",
                      "basin_depth"):
             val = getattr(self, name)
