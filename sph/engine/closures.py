@@ -42,9 +42,10 @@ from the trough's walls. Measured from the bed alone, the mixing length over a t
 kappa t_c at the stream's bottom, and the eddy viscosity it gave there (l_m^2 |S| with the
 shear smeared over the kernel, 0.01-0.04 m^2/s) braked the supercritical stream until the
 jump drowned at the gate (docs/flume.md). On a smooth bed the two distances are the same.
-``MixingLength(wall_distance="bed")`` keeps the bed's distance alone: resolved to 4 particles
-across t_c it held the jump and gave the triangular bed a larger corrugated effect than the
-envelope (docs/flume.md, "With resolution the corrugated effect shrinks").
+``MixingLength(wall_distance="bed")`` keeps the bed's distance alone: from 0.8 of Belanger's
+tailwater it holds the jump at 1.8 and 4 particles across t_c, with a corrugated effect that
+changes little between the two, where the envelope's shrinks (docs/flume.md, "With
+resolution the corrugated effect shrinks").
 
 The per-particle field lives in :class:`MixingLengthField`, which the simulation asks after
 every force evaluation (:meth:`MixingLengthField.update`).
