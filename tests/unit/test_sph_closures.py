@@ -4,6 +4,7 @@ against brute-force NumPy versions."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -206,3 +207,23 @@ def test_flume_closure_from_name_or_object(small_flume: Flume) -> None:
     assert own.viscosity == "mixing_length" and own.closure.lam == 0.2
     assert own.build().eddy.closure.lam == 0.2
     assert small_flume.closure == cl.MixingLength(alpha=small_flume.alpha, nu=small_flume.nu)
+
+
+def test_flume_gives_its_field_the_closures_wall_distance() -> None:
+    """On a corrugated flume the crest envelope shortens the distance over the troughs (never
+    lengthens it); ``wall_distance="bed"`` keeps the bed's distance alone."""
+    from dataclasses import replace
+
+    from reference.scene import load_case
+    from sph.scenarios.flume import flume_from_case
+
+    case = load_case(Path(__file__).resolve().parents[2] / "data" / "scenes"
+                     / "triangular_f4.toml")
+    flume = flume_from_case(case, dx=0.02, viscosity="mixing_length")
+    envelope = flume.build().eddy
+    bed = replace(flume, closure_spec=cl.MixingLength(wall_distance="bed")).build().eddy
+    assert envelope.dist.shape == bed.dist.shape
+    assert np.all(envelope.dist <= bed.dist + 1e-15)
+    # over the troughs the crest plane is nearer than the trough's walls: a corrugation depth
+    # t_c = 0.036 m deep leaves nodes whose distances differ by more than a grid step
+    assert np.max(bed.dist - envelope.dist) > 2.0 * envelope.step
