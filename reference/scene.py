@@ -48,6 +48,7 @@ __all__ = [
     "SPH_BOUNDARIES",
     "SPH_STOPS",
     "SPH_VISCOSITIES",
+    "WALL_DISTANCES",
     "Case",
     "Channel",
     "Control",
@@ -66,6 +67,8 @@ CONTROL_KINDS: tuple[str, ...] = ("depth", "tailgate", "weir")
 SPH_VISCOSITIES: tuple[str, ...] = ("artificial", "sps", "eddy", "mixing_length")
 SPH_BOUNDARIES: tuple[str, ...] = ("dynamic", "repulsive")
 SPH_STOPS: tuple[str, ...] = ("steady", "fixed")
+# what the mixing length measures its wall distance d to (sph.engine.closures.MixingLength)
+WALL_DISTANCES: tuple[str, ...] = ("crest_envelope", "bed")
 DEFAULT_PARTICLES_PER_Y1 = 10.0
 # Bed ends may exceed the channel end by this relative round-off (start + n s, scale-free input).
 _END_TOL = 1e-12
@@ -729,6 +732,11 @@ class SphNumerics:
     mls_every : int
         MLS density filter (the source paper's eqs. 13-18) every this many steps, >= 0;
         default 0 (off).
+    wall_distance : {"crest_envelope", "bed"}
+        What ``viscosity = "mixing_length"`` measures its wall distance d to on a corrugated
+        bed: the nearer of the bed and its crest envelope (the default) or the bed alone
+        (Prandtl's; docs/flume.md, "With resolution the corrugated effect shrinks"). Another
+        closure refuses ``"bed"``.
     """
 
     dx: float | None = None
@@ -744,6 +752,7 @@ class SphNumerics:
     threads: int | None = None
     eddy_coefficient: float = 0.05
     mls_every: int = 0
+    wall_distance: str = "crest_envelope"
 
     def __post_init__(self) -> None:
         where = "[numerics.sph]"
@@ -762,6 +771,11 @@ class SphNumerics:
         _choice(where, "viscosity", self.viscosity, SPH_VISCOSITIES)
         _choice(where, "boundary", self.boundary, SPH_BOUNDARIES)
         _choice(where, "stop", self.stop, SPH_STOPS)
+        _choice(where, "wall_distance", self.wall_distance, WALL_DISTANCES)
+        if self.wall_distance != WALL_DISTANCES[0] and self.viscosity != "mixing_length":
+            raise HydraulicInputError(
+                f"{where} wall_distance = {self.wall_distance!r} is the mixing length's "
+                f"(viscosity = 'mixing_length'), not viscosity = {self.viscosity!r}'s")
         if self.threads is not None:
             _int(where, "threads", self.threads, 1)
         _int(where, "mls_every", self.mls_every, 0)
@@ -1122,7 +1136,7 @@ def _build(d: dict[str, Any], base_dir: Path) -> Case:
     if "threads" in sp:  # a given key is an integer (None, "default", is not a TOML value)
         _int("[numerics.sph]", "threads", sp.raw["threads"], 1)
     sph = SphNumerics(**{k: (sp.raw[k] if k in ("viscosity", "boundary", "stop", "threads",
-                                                "mls_every")
+                                                "mls_every", "wall_distance")
                              else sp.real(k))
                          for k in sp.raw})
     swe1d = Swe1dNumerics(**{k: (sw.raw[k] if k == "cells" else sw.real(k)) for k in sw.raw})

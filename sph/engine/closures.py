@@ -62,10 +62,9 @@ from numba import njit, prange
 from scipy.spatial import cKDTree
 
 from reference.errors import InputError
-from reference.scene import SPH_VISCOSITIES
+from reference.scene import SPH_VISCOSITIES, WALL_DISTANCES
 
 KARMAN = 0.41  # von Karman's constant
-WALL_DISTANCES = ("crest_envelope", "bed")  # what MixingLength measures d to
 ESCUDIER = 0.09  # outer mixing-length limit over the layer thickness (Launder & Spalding 1972)
 SMOOTH_BED_LAMBDA = 0.27  # the outer limit the smooth bed at F1 = 4 asks for (module docstring)
 CLOSURES = SPH_VISCOSITIES  # the names scene files use: "artificial", "sps", "eddy", ...
@@ -151,7 +150,7 @@ class MixingLength:
     nu: float = 1.0e-6
     kappa: float = KARMAN
     lam: float = SMOOTH_BED_LAMBDA
-    wall_distance: str = "crest_envelope"
+    wall_distance: str = WALL_DISTANCES[0]
     name: str = "mixing_length"
 
     def __post_init__(self) -> None:
@@ -173,7 +172,8 @@ Closure = Artificial | LaminarSPS | UniformEddy | MixingLength
 
 
 def closure_named(name: str, *, alpha: float = 0.01, nu: float = 1.0e-6,
-                  eddy_coefficient: float = 0.05) -> Closure:
+                  eddy_coefficient: float = 0.05,
+                  wall_distance: str = WALL_DISTANCES[0]) -> Closure:
     """The closure called `name` (:data:`CLOSURES`) with the given coefficients.
 
     Raises
@@ -188,7 +188,7 @@ def closure_named(name: str, *, alpha: float = 0.01, nu: float = 1.0e-6,
     if name == "eddy":
         return UniformEddy(alpha, eddy_coefficient)
     if name == "mixing_length":
-        return MixingLength(alpha, nu)
+        return MixingLength(alpha, nu, wall_distance=wall_distance)
     raise InputError(f"viscosity = {name!r} must be one of {', '.join(CLOSURES)}")
 
 

@@ -42,6 +42,7 @@ from reference.hydraulics import (
     jump_length,
     roller_length,
 )
+from reference.scene import WALL_DISTANCES
 from reference.swe1d.jump import JumpScene, solve_jump_swe1d
 from sph.engine.closures import CLOSURES, Closure, MixingLength, MixingLengthField, closure_named
 from sph.engine.particles import Particles, hydrostatic_density, repulsive_line, repulsive_polyline
@@ -997,6 +998,7 @@ def _advance_flume(sim: Simulation, flume: Flume, setup: FlumeSetup, probe: Flum
         "particle_steps_per_s": stats.particle_steps_per_s, "threads": sim.threads,
         "dx": flume.dx, "particles_per_y1": flume.y1_eff / flume.dx, "c0": flume.c0,
         "viscosity": flume.viscosity, "laminar_viscosity": flume.laminar_viscosity,
+        "wall_distance": getattr(flume.closure, "wall_distance", None),
         "controller": flume.hold_toe, "boundary": flume.boundary,
         "mls_every": flume.mls_every,
         "standoff_y1_dx": (None if setup.standoffs is None
@@ -1261,6 +1263,12 @@ def flume_from_case(case: Case, **overrides: object) -> Flume:
         viscosity=num.viscosity, eddy_coefficient=num.eddy_coefficient, nu=sc.fluid.nu,
         rho0=sc.fluid.rho, g=sc.fluid.g, boundary=num.boundary, mls_every=num.mls_every)
     kw.update(overrides)
+    if num.wall_distance != WALL_DISTANCES[0] and "closure_spec" not in overrides:
+        # the mixing length's other wall distance: a closure object of the flume's own
+        # (overridden) viscosity and coefficients
+        kw["closure_spec"] = closure_named(str(kw["viscosity"]), alpha=float(kw["alpha"]),
+                                           nu=float(kw["nu"]),
+                                           wall_distance=num.wall_distance)
     flume = Flume(**kw)  # type: ignore[arg-type]
     # refused here, before a caller creates its output folder (build checks again)
     flume.check_resources(f"SPH flume of scene {sc.name!r}")

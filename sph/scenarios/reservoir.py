@@ -195,8 +195,8 @@ class ReservoirRelease:
                 raise InputError(f"reservoir release: {name} = {val!r} must be >= 0")
         if self.viscosity not in VISCOSITY_MODELS:
             raise InputError(f"reservoir release: viscosity = {self.viscosity!r} must "
-                             f"be one of {', '.join(VISCOSITY_MODELS)} (the 'eddy' "
-                             "closure is the jump flume's)")
+                             f"be one of {', '.join(VISCOSITY_MODELS)} (the 'eddy' and "
+                             "'mixing_length' closures are the jump flume's)")
         if self.opening >= self.depth:
             raise InputError(
                 f"reservoir release: gate opening {self.opening} m must be below the still-water "

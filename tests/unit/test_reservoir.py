@@ -118,7 +118,8 @@ def test_basin_water_fills_the_lattice_to_the_weir(weir, basin, removed):
     ({"dx": -0.05}, r"dx must be finite and positive \(.*\), got -0.05"),
     ({"depth": math.nan}, r"depth must be finite and positive \(.*\), got nan"),
     ({"viscosity": "laminar"}, "viscosity = 'laminar'"),
-    ({"viscosity": "eddy"}, "the 'eddy' closure is the jump flume's"),
+    ({"viscosity": "eddy"}, "the 'eddy' and 'mixing_length' closures are the jump flume's"),
+    ({"viscosity": "mixing_length"}, "closures are the jump flume's"),
     ({"output_every": 2.0}, "output_every"),
     ({"alpha": -1.0}, "alpha = -1.0 must be >= 0"),
 ])

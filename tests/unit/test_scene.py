@@ -56,7 +56,7 @@ BASE: dict[str, Any] = {
         "sph": {"dx": 0.01, "viscosity": "sps", "boundary": "dynamic", "alpha": 0.02,
                 "cfl": 0.25, "t_end": 30.0, "average": 10.0, "stop": "steady",
                 "output_every": 0.5, "threads": 4, "eddy_coefficient": 0.08,
-                "mls_every": 20},
+                "mls_every": 20, "wall_distance": "crest_envelope"},
         "swe1d": {"cells": 500, "courant": 0.6, "manning_n": 0.01},
     },
 }
@@ -186,9 +186,9 @@ def test_corrugations_default_from_the_gate_to_the_channel_end() -> None:
 
 def test_key_is_stable() -> None:
     # A changed value here means every cached sweep result is invalidated: do that on purpose
-    # (last: [numerics.sph] mls_every, the MLS density filter's interval)
+    # (last: [numerics.sph] wall_distance, the mixing length's wall distance)
     assert case_from_dict(BASE).key() == (
-        "50742bacf6cbcd1eb13054985f7f399b9d863b40be3d1648406e435826d03198"
+        "9bcf3b8486a748cc92adac3200f7200d99a9195507148987b6b5792750ab08dc"
     )
     assert re.fullmatch(r"[0-9a-f]{64}", case_from_dict(BASE).key())
 
@@ -216,6 +216,9 @@ SPECIAL: dict[tuple[str, ...], dict[str, Any]] = {
     ("numerics", "sph", "viscosity"): {"numerics__sph__viscosity": "artificial"},
     ("numerics", "sph", "boundary"): {"numerics__sph__boundary": "repulsive"},
     ("numerics", "sph", "stop"): {"numerics__sph__stop": "fixed"},
+    # the bed distance is the mixing length's alone
+    ("numerics", "sph", "wall_distance"): {"numerics__sph__wall_distance": "bed",
+                                           "numerics__sph__viscosity": "mixing_length"},
 }
 
 

@@ -227,3 +227,31 @@ def test_flume_gives_its_field_the_closures_wall_distance() -> None:
     # over the troughs the crest plane is nearer than the trough's walls: a corrugation depth
     # t_c = 0.036 m deep leaves nodes whose distances differ by more than a grid step
     assert np.max(bed.dist - envelope.dist) > 2.0 * envelope.step
+
+
+def test_scene_key_wall_distance_reaches_the_flume() -> None:
+    """``[numerics.sph] wall_distance = "bed"`` gives the flume the bed-distance mixing
+    length (and its summary's key); another closure refuses it in one line."""
+    from reference.errors import HydraulicInputError
+    from reference.scene import case_from_dict
+    from sph.scenarios.flume import flume_from_case
+
+    base = {"name": "w", "channel": {"length": 3.0}, "inflow": {"y1": 0.1, "F1": 4.0},
+            "control": {"kind": "tailgate", "target_toe": 1.0}}
+    num = {"sph": {"particles_per_y1": 3, "viscosity": "mixing_length",
+                   "wall_distance": "bed"}}
+    flume = flume_from_case(case_from_dict(base | {"numerics": num}))
+    assert isinstance(flume.closure, cl.MixingLength)
+    assert flume.closure.wall_distance == "bed" and flume.viscosity == "mixing_length"
+    default = flume_from_case(case_from_dict(base | {"numerics": {"sph": {
+        "particles_per_y1": 3, "viscosity": "mixing_length"}}}))
+    assert default.closure.wall_distance == "crest_envelope"
+    # the two cases differ in that key alone: the cache key tells them apart
+    assert case_from_dict(base | {"numerics": num}).key() != case_from_dict(base | {
+        "numerics": {"sph": {"particles_per_y1": 3, "viscosity": "mixing_length"}}}).key()
+    with pytest.raises(HydraulicInputError, match="wall_distance = 'bed' is the mixing"):
+        case_from_dict(base | {"numerics": {"sph": {"viscosity": "eddy",
+                                                    "wall_distance": "bed"}}})
+    with pytest.raises(HydraulicInputError, match="wall_distance"):
+        case_from_dict(base | {"numerics": {"sph": {"viscosity": "mixing_length",
+                                                    "wall_distance": "crests"}}})
