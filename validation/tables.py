@@ -10,7 +10,7 @@ from typing import Any
 
 from reference.atomic import atomic_open
 
-__all__ = ["plus_minus", "table_html", "write_csv"]
+__all__ = ["finite", "plus_minus", "table_html", "write_csv"]
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
@@ -42,12 +42,16 @@ def table_html(rows: list[dict[str, Any]], keys: list[str]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
+def finite(*vals: Any) -> bool:
+    """Whether every value is a finite real number (None, a bool, text or NaN is not): the
+    test a table cell or a result field passes before it is formatted or compared."""
+    return all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+               for v in vals)
+
+
 def plus_minus(value: Any, std: Any, fmt: str = "{:.4f}") -> str:
     """``value ± std`` in `fmt`; "-" for a missing or non-finite value, the value alone for a
     missing or non-finite std."""
-    def finite(v: Any) -> bool:
-        return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
     if not finite(value):
         return "-"
     return fmt.format(value) + (f" ± {fmt.format(std)}" if finite(std) else "")

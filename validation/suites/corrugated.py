@@ -41,7 +41,7 @@ from reference.atomic import atomic_savefig
 from validation.datasets import DATA_DIR, corrugated_bed_findings
 from validation.defaults import CORRUGATED_START_TAILWATER, CORRUGATED_VISCOSITY
 from validation.plots import pyplot
-from validation.tables import plus_minus, write_csv
+from validation.tables import finite, plus_minus, write_csv
 
 plt = pyplot()
 
@@ -166,11 +166,6 @@ def published_ranges(data: Any = None) -> dict[str, Any]:
 
 # --- pure comparisons ------------------------------------------------------------------------
 
-def _finite(*vals: Any) -> bool:
-    return all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-               for v in vals)
-
-
 def relative_change(value: float | None, value_std: float | None, ref: float | None,
                     ref_std: float | None) -> tuple[float | None, float | None]:
     """Change of ``value`` from ``ref`` in percent, and its scatter.
@@ -183,11 +178,11 @@ def relative_change(value: float | None, value_std: float | None, ref: float | N
     (change, scatter) : float or None each
         None where a value is missing or ``ref`` (or ``value``, for the scatter) is 0.
     """
-    if not _finite(value, ref) or ref == 0:
+    if not finite(value, ref) or ref == 0:
         return None, None
     ratio = value / ref  # type: ignore[operator]
-    sv = value_std if _finite(value_std) else 0.0
-    sr = ref_std if _finite(ref_std) else 0.0
+    sv = value_std if finite(value_std) else 0.0
+    sr = ref_std if finite(ref_std) else 0.0
     if value == 0:
         return 100.0 * (ratio - 1.0), None
     scatter = 100.0 * abs(ratio) * math.hypot(sv / value, sr / ref)  # type: ignore[operator]
@@ -197,10 +192,10 @@ def relative_change(value: float | None, value_std: float | None, ref: float | N
 def absolute_change(value: float | None, value_std: float | None, ref: float | None,
                     ref_std: float | None) -> tuple[float | None, float | None]:
     """``value - ref`` and its scatter ``hypot(s_v, s_r)`` (a missing std counts as 0)."""
-    if not _finite(value, ref):
+    if not finite(value, ref):
         return None, None
-    sv = value_std if _finite(value_std) else 0.0
-    sr = ref_std if _finite(ref_std) else 0.0
+    sv = value_std if finite(value_std) else 0.0
+    sr = ref_std if finite(ref_std) else 0.0
     return value - ref, math.hypot(sv, sr)  # type: ignore[operator]
 
 
@@ -223,9 +218,9 @@ def verdict(change: float | None, scatter: float | None,
         ``[change - scatter, change + scatter]`` overlaps ``band``, ``does not agree`` when not.
     """
     lo, hi = float(band[0]), float(band[1])
-    if not _finite(change):
+    if not finite(change):
         return "inconclusive", "no measurement"
-    s = scatter if _finite(scatter) else 0.0
+    s = scatter if finite(scatter) else 0.0
     if s >= abs(change):  # type: ignore[arg-type]
         return "inconclusive", f"scatter {s:.3g} >= |change| {abs(change):.3g}"  # type: ignore[arg-type]
     if change + s >= lo and change - s <= hi:  # type: ignore[operator]
@@ -254,15 +249,15 @@ def extreme_verdict(values: Mapping[str, tuple[float | None, float | None]], bed
         ``inconclusive`` otherwise (or when ``bed`` has no value).
     """
     m0, s0 = values.get(bed, (None, None))
-    if not _finite(m0):
+    if not finite(m0):
         return "inconclusive", f"no value for the {bed} bed"
     sign = 1.0 if highest else -1.0
     beaten, unclear = [], []
     for other, (m, s) in values.items():
-        if other == bed or not _finite(m):
+        if other == bed or not finite(m):
             continue
         d = sign * (m0 - m)  # type: ignore[operator]
-        sc = math.hypot(s0 if _finite(s0) else 0.0, s if _finite(s) else 0.0)
+        sc = math.hypot(s0 if finite(s0) else 0.0, s if finite(s) else 0.0)
         if d < -sc:
             beaten.append(f"{other} {m:.4g} vs {m0:.4g} (scatter {sc:.2g})")
         elif d <= sc:
@@ -452,7 +447,7 @@ def run_bed(bed: str, particles_per_y1: float = 5.0, t_end: float = 3.0, average
     from reference.errors import InputError, SolverError
     from validation.run_scene import run_sph_flume, with_sph_numerics
 
-    if not (_finite(t_end, average) and 0 < average < t_end):
+    if not (finite(t_end, average) and 0 < average < t_end):
         raise InputError(f"corrugated bed run: need 0 < average ({average!r} s) < "
                          f"t_end ({t_end!r} s)")
     case, flume = _flume(bed, particles_per_y1, viscosity, f1, start_tailwater, boundary,
@@ -494,7 +489,7 @@ def params_match(sd: Mapping[str, Any] | None, params: Mapping[str, Any]) -> boo
     if not math.isclose(float(params.get("start_tailwater", 1.0)), 1.0):
         return False  # sph_default's controller starts at Belanger's tailwater
     for k in ("particles_per_y1", "t_end", "average"):
-        if not _finite(mine[k]) or not math.isclose(float(mine[k]), float(params[k])):
+        if not finite(mine[k]) or not math.isclose(float(mine[k]), float(params[k])):
             return False
     return mine["viscosity"] == params["viscosity"]
 
@@ -744,12 +739,12 @@ def plot_ratios(result: Mapping[str, Any], path: str | Path) -> Path:
             ax.annotate(r["verdict"], (x[i], ch[i]), textcoords="offset points",
                         xytext=(6, 4), fontsize=7)
         ax.axhline(0.0, color="k", lw=0.8)
-        if _finite(lo):  # shaded after the points: an open band ends at the axis' top
+        if finite(lo):  # shaded after the points: an open band ends at the axis' top
             y0, y1 = ax.get_ylim()
-            top = hi if _finite(hi) else max(y1, lo + 10.0)
+            top = hi if finite(hi) else max(y1, lo + 10.0)
             ax.axhspan(lo, top, color="tab:green", alpha=0.18,
-                       label="published" if _finite(hi) else "published: higher")
-            ax.set_ylim(min(y0, lo - 2.0), max(y1, top + 2.0) if _finite(hi) else y1)
+                       label="published" if finite(hi) else "published: higher")
+            ax.set_ylim(min(y0, lo - 2.0), max(y1, top + 2.0) if finite(hi) else y1)
         ax.set_xticks(x, [r["bed"] for r in sel])
         ax.set_xlim(-0.5, max(len(sel), 1) - 0.5)
         ax.set_ylabel(f"{label}: change from smooth [%]")
@@ -898,18 +893,18 @@ def write_outputs(result: Mapping[str, Any], out: str | Path
 
 def change_text(change: float | None, scatter: float | None) -> str:
     """A change in % with its scatter, e.g. "-2.0 ± 5.2 %"; "-" without a measurement."""
-    if not _finite(change):
+    if not finite(change):
         return "-"
-    return f"{change:+.1f}" + (f" ± {scatter:.1f}" if _finite(scatter) else "") + " %"
+    return f"{change:+.1f}" + (f" ± {scatter:.1f}" if finite(scatter) else "") + " %"
 
 
 def band_text(lo: float | None, hi: float | None) -> str:
     """A published band as text; an open end (inf, None after JSON) as "higher"/"lower"."""
-    if _finite(lo) and _finite(hi):
+    if finite(lo) and finite(hi):
         return f"{lo:+g} to {hi:+g} %"
-    if _finite(lo):
+    if finite(lo):
         return f"above {lo:+g} % (higher)"
-    return "-" if not _finite(hi) else f"below {hi:+g} % (lower)"
+    return "-" if not finite(hi) else f"below {hi:+g} % (lower)"
 
 
 def _resolution_warning(particles_per_y1: float) -> list[str]:
